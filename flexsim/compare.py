@@ -16,17 +16,23 @@ QUANTITIES = {  # reference field -> how to read it from a flutter or divergence
     "alpha_deg": lambda e: (e.get("trim") or {}).get("alpha_deg"),
     "thrust_N": lambda e: (e.get("trim") or {}).get("thrust_N"),
     "elevator_deg": lambda e: (e.get("trim") or {}).get("elevator_deg"),
+    "frequency_hz": lambda e: e.get("aeroelastic_hz"),  # a row of a modes table
+    "structural_hz": lambda e: e.get("structural_hz"),
+    "damping_ratio": lambda e: e.get("damping_ratio"),
+    "real_part": lambda e: e.get("re"),
 }
 EQUAL = 1e-3  # relative
 UNITS = {"speed": "m/s", "frequency": "rad/s", "reduced_frequency": "", "V_over_VDC": "", "alpha_deg": "deg",
-         "thrust_N": "N", "elevator_deg": "deg"}
+         "thrust_N": "N", "elevator_deg": "deg", "frequency_hz": "Hz", "structural_hz": "Hz", "damping_ratio": "",
+         "real_part": "1/s"}
 
 
 class Selector(BaseModel):
     """Which result: every given field must match (altitude to 0.5 m); exactly one entry may match."""
 
     model_config = ConfigDict(extra="forbid")
-    kind: Literal["flutter", "divergence"] = "flutter"
+    kind: Literal["flutter", "divergence", "mode"] = "flutter"
+    mode: str | None = None  # kind = "mode": the mode's name in a modes table (e.g. "phugoid")
     step: str | None = None
     case: str | None = None
     aero: Literal["QS", "US"] | None = None
@@ -35,13 +41,19 @@ class Selector(BaseModel):
     configuration: str | None = None
 
     def describe(self) -> str:
-        keys = ("step", "case", "aero", "method", "altitude", "configuration")
+        keys = ("step", "case", "aero", "method", "altitude", "configuration", "mode")
         parts = [self.kind] + [f"{k}={v:g}" if isinstance(v, float) else f"{k}={v}"
                                for k in keys if (v := getattr(self, k)) is not None]
         return ", ".join(parts)
 
     def pick(self, results: dict) -> tuple[dict | None, str]:
-        hits = [e for e in results.get(self.kind, []) if not e.get("study") and self._match(e)]
+        if self.kind == "mode":
+            tables = [t for t in results.get("modes", []) if not t.get("study") and self._match(t)]
+            hits = [r for t in tables for r in t["modes"] if r["name"] == self.mode]
+            if len(tables) != 1:
+                return None, ("no modes table matches" if not tables else f"{len(tables)} modes tables match")
+        else:
+            hits = [e for e in results.get(self.kind, []) if not e.get("study") and self._match(e)]
         if len(hits) == 1:
             return hits[0], ""
         return None, ("no result matches" if not hits else f"{len(hits)} results match")
@@ -63,6 +75,10 @@ class Reference(Selector):
     alpha_deg: float | None = None
     thrust_N: float | None = None
     elevator_deg: float | None = None
+    frequency_hz: float | None = None  # modes: aeroelastic frequency
+    structural_hz: float | None = None
+    damping_ratio: float | None = None
+    real_part: float | None = None  # 1/s, for an aperiodic mode
     none: bool = False  # the paper finds no flutter (divergence) here
 
 
@@ -78,7 +94,8 @@ def compare(results: dict, references: list[Reference], trends: list[Trend]) -> 
     rows = []
     for ref in references:
         entry, why = ref.pick(results)
-        base = {"result": ref.describe(), "source": ref.source, "label": entry["label"] if entry else None}
+        base = {"result": ref.describe(), "source": ref.source,
+                "label": entry.get("label", ref.mode) if entry else None}
         if ref.none:
             found = entry is not None and entry.get("speed_m_s") is not None
             rows.append({**base, "quantity": "speed", "unit": "m/s", "paper": None,

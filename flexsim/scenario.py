@@ -560,6 +560,7 @@ class Runner:
                                         frequency_hz=f["frequency"] / (2 * np.pi) if f else None,
                                         reduced_frequency=f.get("reduced_frequency") if f else None,
                                         mode=f["mode"] if f else None,
+                                        mode_at_flutter=f.get("mode_at_flutter") if f else None,
                                         body_freedom=bool(f.get("body_freedom")) if f else None,
                                         trim=f.get("trim") if f else None)  # Tuzcu 2008 Table 1
                         else:
@@ -681,6 +682,7 @@ class Runner:
             **base, "speed_m_s": f["speed"] if f else None, "frequency_rad_s": f["frequency"] if f else None,
             "frequency_hz": f["frequency"] / (2 * np.pi) if f else None,
             "reduced_frequency": f.get("reduced_frequency") if f else None, "mode": f["mode"] if f else None,
+            "mode_at_flutter": f.get("mode_at_flutter") if f else None,
             "body_freedom": bool(f.get("body_freedom")) if f else None, "trim": f.get("trim") if f else None,
             "note": "; ".join(res.notes + ([] if f else [f"no flutter {rng}"])),
         })
@@ -691,9 +693,19 @@ class Runner:
             "note": "; ".join(([] if d else [f"no divergence {rng}" if res.method != "vg" else "no divergence"])
                               + [n for n in res.notes if n.startswith("sweep stopped")]),
         })
+        shapes = {kind: (getattr(res, kind) or {}).pop("shape", None) for kind in ("flutter", "divergence")}
         if not self.figures:  # study points keep their entries only
             return
         name = f"{_slug(self._label(step))}_{res.aero}_{res.method}.png"
+        for kind, shape in shapes.items():
+            if shape:
+                fig = name.replace(".png", f"_{kind}_mode.png")
+                e = self.results[kind][-1]
+                plots.mode_shape_plot(shape, f"{self.scen.title}: {self._label(step)} ({step.case}, {res.aero}, "
+                                      f"{res.method}): {kind} mode '{e['mode']}' at {e['speed_m_s']:.5g} m/s",
+                                      self.out / fig)
+                e["mode_shape_figure"] = fig
+                self.results["figures"].append(fig)
         title = f"{self.scen.title}: {self._label(step)} ({step.case}, {res.aero} {res.aero_model}, {res.method})"
         (plots.vg_plot if res.method == "vg" else plots.damping_frequency_plot)(res, title, self.out / name)
         self.results["figures"].append(name)

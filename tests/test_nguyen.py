@@ -20,7 +20,7 @@ def _table(res, label, aero):
 
 @pytest.mark.parametrize("aero", ["US", "QS"])
 def test_table_1_form(res, aero):
-    rows = _table(res, "modes US", aero)["modes"]
+    rows = _table(res, "modes", aero)["modes"]
     assert len(rows) == 20
     names = [r["name"] for r in rows]
     # the flight-dynamic modes are found and named, each with its symmetry

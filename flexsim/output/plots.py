@@ -231,3 +231,23 @@ def eigenvalue_map(entries: list[dict], title: str, path: Path) -> Path:
     fig.colorbar(sc, ax=axes, label="Mach number")
     fig.suptitle(title, fontsize=9)
     return _save(fig, path)
+
+
+def mode_shape_plot(shape: dict, title: str, path: Path) -> Path:
+    """Flap, chordwise and twist deflection of every component along its span (real part in the phase of
+    the largest flap deflection, which is 1) for a flutter or divergence mode."""
+    fig, axes = plt.subplots(1, 3, figsize=(12, 4), layout="constrained")
+    for name, v in shape.items():
+        s = np.asarray(v["s"])
+        x = s / s[-1] if s[-1] > 0 else s
+        for ax, key in zip(axes, ("flap", "chord", "twist")):
+            ax.plot(x, v[key], label=name, ls="--" if "left" in name else "-")  # mirrored halves overlap
+    for ax, lab in zip(axes, ("flap deflection (normalized)", "chordwise deflection (normalized)",
+                              "twist (rad per unit flap)")):
+        ax.set_xlabel("s / L")
+        ax.set_ylabel(lab)
+        ax.axhline(0.0, color="k", lw=0.5)
+        ax.grid(alpha=0.3)
+    axes[0].legend(fontsize=7)
+    fig.suptitle(title, fontsize=9)
+    return _save(fig, path)

@@ -54,7 +54,7 @@ def markdown(results: dict) -> str:
         if kind == "flutter":
             opt = [("omega (rad/s)", None, lambda e: e.get("frequency_rad_s")),
                    ("k", None, lambda e: e.get("reduced_frequency"))] + opt
-        opt += [("V/V_DC", "V_over_VDC", lambda e: e.get("V_over_VDC")), ("mode", None, lambda e: e.get("mode"))]
+        opt += [("V/V_DC", "V_over_VDC", lambda e: e.get("V_over_VDC")), ("mode", None, _mode_label)]
         for col, key in (("trim alpha (deg)", "alpha_deg"), ("thrust (N)", "thrust_N"),
                          ("elevator (deg)", "elevator_deg")):
             opt.append((col, "trim", lambda e, key=key: (e.get("trim") or {}).get(key)))
@@ -180,4 +180,12 @@ def _mode_rows(modes: list[dict], limit: int = 40) -> tuple[list[dict], str]:
         notes.append(f"{len(rows) - limit} further roots (the fastest) are not listed.")
         rows = rows[:limit]
     return rows, " ".join(notes) + (" All roots are in results.json." if notes else "")
+
+
+def _mode_label(e: dict) -> str | None:
+    """The unstable mode by its low-speed identity, and its shape at the crossing when that differs."""
+    m, at = e.get("mode"), e.get("mode_at_flutter")
+    if m and at and at != m:
+        return f"{m} (at flutter: {at})"
+    return m + (" (body-freedom flutter)" if m and e.get("body_freedom") else "") if m else m
 

@@ -21,6 +21,7 @@ from ..model.build import Model
 from ..trim import Equilibrium
 from .eigen import Eigen, eigen, elastic_share, name_modes
 from .pk import pk_method
+from .shapes import mode_shape
 from .sweep import is_rigid_body, sweep
 from .vg import second_order, vg_method
 
@@ -110,9 +111,12 @@ def run_p(model: Model, view: str, speeds, eq_of: EquilibriumOf, aero: str) -> M
     if f:
         res.flutter = {"speed": f.speed, "frequency": f.frequency, "mode": f.mode,
                        "reduced_frequency": f.frequency * reference_semichord(model) / f.speed,
-                       "body_freedom": is_rigid_body(f.mode)}  # a rigid-body mode coalescing with the structure
+                       "mode_at_flutter": f.at_crossing, "body_freedom": is_rigid_body(f.mode)}  # a rigid-body mode coalescing with the structure
     if d:
         res.divergence = {"speed": d.speed, "mode": d.mode}
+    for entry, c in ((res.flutter, f), (res.divergence, d)):
+        if entry is not None and c.vector is not None and model.structure.n_q:
+            entry["shape"] = mode_shape(model, c.vector, c.states)
     if sw.unstable_at_start:
         res.notes.append(f"unstable already at {sw.speeds[0]:.6g} m/s: {', '.join(sw.unstable_at_start)}")
     if sw.stopped:

@@ -53,6 +53,9 @@ class Crossing:
     branch: int
     mode: str
     eigenvalue: complex
+    at_crossing: str = ""  # the mode's name from its shape at the crossing (``mode`` is its low-speed identity)
+    vector: np.ndarray | None = None  # eigenvector at the crossing, on ``states``
+    states: np.ndarray | None = None
 
 
 @dataclass
@@ -176,6 +179,7 @@ def sweep(eig_of: Callable[[float], Eigen], speeds, names_of: Callable[[Eigen], 
             kind = "flight dynamics"
         # a flutter mode keeps its low-speed identity; a divergence is named by its static shape
         name = at_crossing if kind == "divergence" else names[b]
-        sw.crossings.append(Crossing(kind, Vc, abs(lam.imag) if kind != "divergence" else 0.0, b, name, lam))
+        sw.crossings.append(Crossing(kind, Vc, abs(lam.imag) if kind != "divergence" else 0.0, b, name, lam,
+                                     at_crossing, e.full_vectors()[:, j], e.states))
     sw.crossings.sort(key=lambda c: c.speed)
     return sw

@@ -1,0 +1,70 @@
+"""Mode shapes of the flutter-mode figures (flexsim.stability.shapes) against the analytic modes of Goland's
+uniform cantilever in vacuum with its section CG moved onto the elastic axis (bending and torsion decouple):
+first bending phi(x) = cosh bx - cos bx - sigma (sinh bx - sin bx), b L = 1.87510, sigma = 0.734096
+(Blevins, Formulas for Natural Frequency and Mode Shape, Table 8-1), and first torsion sin(pi x / 2L);
+and the sign conventions (flap up +, twist nose up +) on both halves of a mirrored wing."""
+
+import numpy as np
+import pytest
+import scipy.linalg as sla
+
+from flexsim.model.build import build_model
+from flexsim.spec import load_aircraft
+from flexsim.stability.shapes import mode_shape
+
+
+def _vacuum_modes(model):
+    """Clamped elastic modes of the whole structure, (omega, Q) with Q over the q group."""
+    st = model.structure
+    K = sla.block_diag(*[cs.K for cs in model.structures if cs.n])
+    M = sla.block_diag(*[cs.M for cs in model.structures if cs.n])
+    assert K.shape == (st.n_q, st.n_q)
+    w2, Q = sla.eigh(K, M)
+    return np.sqrt(w2), Q
+
+
+@pytest.fixture(scope="module")
+def goland(root):
+    spec = load_aircraft(root / "aircraft" / "goland_wing.toml",
+                         {"component.wing.station.1.cg_offset": 0.0, "component.wing.station.2.cg_offset": 0.0})
+    return build_model(spec, "qs")
+
+
+def test_first_bending_and_torsion_shapes_are_the_analytic_ones(goland):
+    w, Q = _vacuum_modes(goland)
+    states = np.asarray(goland.layout.groups["q"])
+    L = goland.structures[0].component.length
+    bending = mode_shape(goland, -Q[:, 0], states)["wing"]  # sign flipped: the shape is normalized anyway
+    x = np.asarray(bending["s"]) / L
+    bL, sig = 1.8751040687, 0.7340955137
+    phi = np.cosh(bL * x) - np.cos(bL * x) - sig * (np.sinh(bL * x) - np.sin(bL * x))
+    np.testing.assert_allclose(bending["flap"], phi / phi[-1], atol=1e-6)
+    assert np.max(np.abs(bending["twist"])) < 1e-9 and np.max(np.abs(bending["chord"])) < 1e-9
+    torsion_col = int(np.argmax(np.abs(Q[goland.structures[0].component.n_flap, :])))  # first torsion shape
+    torsion = mode_shape(goland, Q[:, torsion_col], states)["wing"]
+    assert np.max(np.abs(torsion["flap"])) < 1e-9  # no flap: normalized by the largest twist instead
+    np.testing.assert_allclose(np.abs(torsion["twist"]), np.sin(0.5 * np.pi * x), atol=1e-6)
+
+
+def test_mirrored_halves_of_a_symmetric_mode_have_equal_flap_and_twist(root):
+    """Business jet: the symmetric part (P x + x) / 2 of an arbitrary right-wing deflection, P the model's
+    mirror operator, gives equal up + flap and nose-up twist on both halves."""
+    spec = load_aircraft(root / "aircraft" / "business_jet.toml")
+    model = build_model(spec, "qs")
+    lay = model.layout
+    names = [cs.component.name for cs in model.structures]
+    right = next(n for n in names if "wing" in n and "right" in n)
+    left = right.replace("right", "left")
+    x = np.zeros(lay.n)
+    offset = 0
+    for cs in model.structures:
+        if cs.component.name == right:
+            x[np.asarray(lay.groups["q"])[offset:offset + cs.n]] = np.linspace(1.0, 0.2, cs.n)
+        offset += cs.n
+    x = 0.5 * (x + model.mirror @ x)
+    shape = mode_shape(model, x, np.arange(lay.n))
+    assert set(shape) >= {right, left}
+    np.testing.assert_allclose(shape[right]["flap"], shape[left]["flap"], atol=1e-12)
+    np.testing.assert_allclose(shape[right]["twist"], shape[left]["twist"], atol=1e-12)
+    assert max(np.max(np.abs(v["flap"])) for v in shape.values()) == pytest.approx(1.0)  # normalized
+    assert np.max(np.abs(shape[right]["flap"])) > 0.1
