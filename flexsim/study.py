@@ -115,6 +115,16 @@ def grid(study: StudyTable) -> list[dict]:
     return points
 
 
+def without_times(x):
+    """A copy of results less their wall times ('seconds'), the one part that differs from run to run (used to
+    check that serial, worker-process and Dask runs agree)."""
+    if isinstance(x, dict):
+        return {k: without_times(v) for k, v in x.items() if k != "seconds"}
+    if isinstance(x, list):
+        return [without_times(v) for v in x]
+    return x
+
+
 def run_point(scenario: str, study_index: int, point: dict, out: str) -> dict:
     """Run the study's steps at one point (in a worker): the flutter, divergence, trim, stability and time-run
     entries of that point, or the failure that stopped it."""

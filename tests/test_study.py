@@ -7,7 +7,7 @@ import pytest
 
 from flexsim.errors import SpecError
 from flexsim.scenario import run_scenario
-from flexsim.study import evaluate
+from flexsim.study import evaluate, without_times
 
 SCEN = """title = "Goland study"
 aircraft = "goland.toml"
@@ -56,6 +56,8 @@ def test_local_processes_and_dask_agree(tmp_path, root):
     with LocalCluster(n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None) as cluster:
         dask = run_scenario(scen, tmp_path / "c", scheduler=cluster.scheduler_address)
     assert _speeds(serial) == _speeds(pool) == _speeds(dask)  # bit for bit, in grid order
+    same = [json.dumps(without_times(r["study"])) for r in (serial, pool, dask)]
+    assert same[0] == same[1] == same[2]  # every entry of every point, wall times aside
     v = [s[0] for s in _speeds(serial)]
     assert v[0] < v[1] < v[2]  # a stiffer wing in torsion flutters later
     study = json.loads((tmp_path / "a" / "results.json").read_text())["study"][0]
