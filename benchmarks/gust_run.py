@@ -52,10 +52,10 @@ def main():
         lin = linearize(model, tr.x, tr.u, tr.w, tr.p)
         A = np.linalg.solve(lin.E, lin.J)
         setup = time.perf_counter() - t0
-        h = sim.run_etd(tr.x, A, t_end, dt, step=0.02)
+        h = sim.run_etd(tr.x, A, t_end, dt, step=0.02, lin=lin)
         wall_nl = time.perf_counter() - t0
         t3 = time.perf_counter()
-        h = sim.run_etd(tr.x, A, t_end, dt, step=0.02)  # again, with the simulator's functions built
+        h = sim.run_etd(tr.x, A, t_end, dt, step=0.02, lin=lin)  # again, with the simulator's functions built
         run_nl = time.perf_counter() - t3
         t1 = time.perf_counter()
         write_recording(Path(tmp) / "gust.rrd", h, model, "benchmark")

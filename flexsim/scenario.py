@@ -635,7 +635,7 @@ class Runner:
                             else:
                                 lin0 = lin_at(model, eq.x, eq.u, eq.w, eq.p)
                                 A = LinearSimulator(lin0, step.dt, free=free, discretize=False).A
-                                h = sim.run_etd(x0, A, step.t_end, step.dt, _etd_step(step, V), limits)
+                                h = sim.run_etd(x0, A, step.t_end, step.dt, _etd_step(step, V), limits, lin0)
                         else:
                             lin = lin_at(model, eq.x, eq.u, eq.w, eq.p)
                             lsim = LinearSimulator(lin, step.dt, free=free)

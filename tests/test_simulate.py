@@ -238,10 +238,51 @@ def test_exponential_integrator_matches_cvodes(trainer):
     ref = sim.run(tr.x, 1.5, 0.002, chunk=750)
     lin = linearize(model, tr.x, tr.u, tr.w, tr.p)
     A = np.linalg.solve(lin.E, lin.J)
-    etd = sim.run_etd(tr.x, A, 1.5, 0.002, step=0.01)
-    assert etd.complete and etd.t.size == ref.t.size
+    etd = sim.run_etd(tr.x, A, 1.5, 0.002, step=0.01, lin=lin)
+    assert etd.complete and etd.t.size == ref.t.size and etd.extra["outputs"].startswith("linear")
     for name in ("load_factor", "wing_right.root_bending", "wing_right.root_torsion", "htail_left.tip_deflection"):
         a, b = ref.output(name) - ref.output(name)[0], etd.output(name) - etd.output(name)[0]
-        print(name, np.abs(a).max(), np.abs(b).max(), np.sqrt(np.mean((a - b) ** 2)), np.abs(a-b).max())
         assert np.abs(b).max() == pytest.approx(np.abs(a).max(), rel=5e-3), name  # peaks
         assert np.sqrt(np.mean((a - b) ** 2)) < 5e-3 * np.abs(a).max(), name  # the whole history
+
+
+def test_interpolated_output_remainder_matches_the_exact_outputs(trainer):
+    """ETD outputs (exact linear part + nonlinear remainder interpolated between step ends) against the full
+    nonlinear output function at every sample of the same march: a short, strong gust (H = 10 m, 5 m/s: a
+    0.33 s encounter at 60 m/s, against 10 ms steps) and an elevator doublet whose jumps fall between step
+    ends. Within 0.1 % of each output's excursion (measured: 5e-5 to 1.4e-4; tip deflection and twist are
+    linear in the states, so exact)."""
+    _, model, tr = trainer
+    from flexsim.simulate.inputs import ControlInput, InputSet
+
+    g = [gusts.OneMinusCosine(5.0, 10.0, 15.0)]
+    inputs = InputSet((ControlInput("elevator", "doublet", np.radians(2.0), 0.3037, 0.2513),))
+    sim = NonlinearSimulator(model, tr.p, tr.u, g, inputs)
+    lin = linearize(model, tr.x, tr.u, tr.w, tr.p)
+    A = np.linalg.solve(lin.E, lin.J)
+    fast = sim.run_etd(tr.x, A, 1.5, 0.002, step=0.01, lin=lin)
+    exact = sim.run_etd(tr.x, A, 1.5, 0.002, step=0.01, lin=lin, exact_outputs=True)
+    assert fast.complete and exact.extra["outputs"] == "exact"
+    np.testing.assert_array_equal(fast.x, exact.x)
+    names = ("load_factor", "alpha", "wing_right.root_bending", "wing_right.root_shear", "wing_right.root_torsion",
+             "wing_right.tip_deflection", "wing_right.tip_twist", "htail_left.root_bending")
+    for name in names:
+        a, b = exact.output(name), fast.output(name)
+        excursion = np.abs(a - a[0]).max()
+        assert excursion > 0, name
+        assert np.abs(a - b).max() < 1e-3 * excursion, (name, np.abs(a - b).max() / excursion)
+    ends = np.arange(0, fast.t.size, 5)  # exact at the step ends
+    np.testing.assert_allclose(fast.y[ends], exact.y[ends], rtol=1e-9, atol=1e-9)
+
+
+def test_recording_quaternions_are_the_body_to_inertial_rotations():
+    """The recording's vectorized quaternions rotate body vectors as C_bi^T of the 3-2-1 Euler angles."""
+    from scipy.spatial.transform import Rotation
+
+    from flexsim.model.kinematics import c_bi
+    from flexsim.output.rerun_log import quaternions_xyzw
+
+    theta = np.random.default_rng(3).uniform(-1.2, 1.2, (20, 3))
+    q = quaternions_xyzw(theta)
+    for th, qk in zip(theta, q):
+        np.testing.assert_allclose(Rotation.from_quat(qk).as_matrix(), np.array(c_bi(th)).T, atol=1e-14)

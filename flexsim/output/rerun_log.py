@@ -18,7 +18,6 @@ from pathlib import Path
 
 import numpy as np
 
-from ..model.kinematics import c_bi
 from .files import atomic_path
 
 
@@ -52,11 +51,12 @@ def aircraft_lines(model, n_stations: int = 9) -> list[LineSet]:
     return out
 
 
-def _quaternion_xyzw(C: np.ndarray) -> np.ndarray:
-    """Quaternion (x, y, z, w) of the rotation matrix C (body to inertial)."""
+def quaternions_xyzw(theta: np.ndarray) -> np.ndarray:
+    """Quaternions (x, y, z, w) of the body-to-inertial rotations C_bi^T for 3-2-1 Euler angles theta
+    (n, 3) = (phi, theta, psi): intrinsic z-y-x rotations by (psi, theta, phi) (vectorized)."""
     from scipy.spatial.transform import Rotation
 
-    return Rotation.from_matrix(C).as_quat()
+    return Rotation.from_euler("ZYX", np.asarray(theta, float)[:, ::-1]).as_quat()
 
 
 def write_recording(path: str | Path, history, model, title: str, geometry_rate: float = 50.0,
@@ -94,7 +94,7 @@ def write_recording(path: str | Path, history, model, title: str, geometry_rate:
         time_all = [rr.TimeColumn("sim_time", duration=t)]
         # rigid-body motion of the aircraft frame
         R = X[frames][:, lay.groups["R"]]
-        quats = np.array([_quaternion_xyzw(np.array(c_bi(th)).T) for th in X[frames][:, lay.groups["Theta"]]])
+        quats = quaternions_xyzw(X[frames][:, lay.groups["Theta"]])
         rec.send_columns("world/aircraft", indexes=time_f,
                          columns=rr.Transform3D.columns(translation=R, quaternion=quats))
         rec.log("world/path", rr.LineStrips3D([X[:, lay.groups["R"]]]), static=True)

@@ -68,6 +68,11 @@ class InputSet:
             out.append(total)
         return out
 
+    def breakpoints(self) -> list[float]:
+        """Times at which an input jumps (edges of steps, doublets, 3-2-1-1 pulses); tables are continuous."""
+        return sorted({e for c in self.inputs if c.shape != "table" for a, b, _ in c._pieces() for e in (a, b)
+                       if np.isfinite(e)})
+
     def delta_array(self, controls: list[str], t: np.ndarray) -> np.ndarray:
         """Increments of every control at the times t: (n_controls, n_t)."""
         t = np.asarray(t, float)

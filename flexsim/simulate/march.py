@@ -154,16 +154,21 @@ class NonlinearSimulator:
                                                    0.0, list(dt * np.arange(1, n + 1)), opts)
         return self._integrators[key]
 
-    def run_etd(self, x0, A, t_end: float, dt: float, step: float = 0.01, limits: Limits = Limits()) -> History:
+    def run_etd(self, x0, A, t_end: float, dt: float, step: float = 0.01, limits: Limits = Limits(),
+                lin: LinearModel | None = None, exact_outputs: bool = False) -> History:
         """March by exponential time differencing (ExponentialMarcher) with internal step ``step`` (a multiple of
-        dt); A: the jacobian of the ODE at x0 (the trim's E^-1 J, zero rows and columns for held states)."""
+        dt); A: the jacobian of the ODE at x0 (the trim's E^-1 J, zero rows and columns for held states);
+        lin: the linear model of the trim at x0, for the outputs' linear part (without it, or with
+        ``exact_outputs``, the nonlinear output function is evaluated at every sample)."""
         t_start = time.perf_counter()
-        m = ExponentialMarcher(self, x0, A, dt, min(step, t_end))
+        m = ExponentialMarcher(self, x0, A, dt, min(step, t_end), lin)
         t, X, Xd, complete, message, t_int = m.run(t_end, limits)
-        Y, U, W = m.outputs(t, X, Xd)
+        Y, U, W = m.outputs(t, X, Xd, exact_outputs)
         model = self.model
         return History("nonlinear", t, X, Y, U, W, model.layout.names, model.output_names, model.controls,
-                       complete, message, time.perf_counter() - t_start, t_int, {"scheme": "etd2", "step": m.h})
+                       complete, message, time.perf_counter() - t_start, t_int,
+                       {"scheme": "etd2", "step": m.h,
+                        "outputs": "exact" if exact_outputs or lin is None else "linear + interpolated remainder"})
 
     def run(self, x0, t_end: float, dt: float, limits: Limits = Limits(), chunk: int = 200) -> History:
         """March from x0 over [0, t_end] with outputs every dt by CVODES (adaptive BDF, steps no longer than dt);
@@ -210,11 +215,18 @@ class ExponentialMarcher:
     exponential), so the stiff, lightly damped elastic and lag dynamics put no limit on the step; the step only
     has to resolve the nonlinear remainder and the inputs (gusts, controls). Outputs at every output sample
     between steps come from the scheme's own interpolant: y(tau) = e^{tau A} y_n + tau phi1(tau A) N_n +
-    (tau^2/h) phi2(tau A)(N_a - N_n), ydot(tau) = A y(tau) + N_n + (tau/h)(N_a - N_n); the output quantities
-    (loads, angles) are evaluated exactly from them at every sample."""
+    (tau^2/h) phi2(tau A)(N_a - N_n), ydot(tau) = A y(tau) + N_n + (tau/h)(N_a - N_n).
 
-    def __init__(self, sim: "NonlinearSimulator", x0: np.ndarray, A: np.ndarray, dt: float, step: float):
-        self.sim, self.x0, self.A = sim, np.asarray(x0, float), A
+    Output quantities (loads, angles) the same way, exact linear part plus a smooth nonlinear remainder: with
+    the trim's output jacobians, y = y_lin + r, y_lin = y0 + C_x dx + C_xd dxd + C_u du + C_w dw (dw: strip
+    winds along the trim path, as the linear model), evaluated at every sample (matrix products), and
+    r = y - y_lin evaluated exactly at every step end and interpolated between them (cubic spline, split at
+    the inputs' jumps, where both sides are evaluated exactly). ``outputs="exact"`` evaluates the full
+    nonlinear output function at every sample instead (about 10 times the cost of the march itself)."""
+
+    def __init__(self, sim: "NonlinearSimulator", x0: np.ndarray, A: np.ndarray, dt: float, step: float,
+                 lin: LinearModel | None = None):
+        self.sim, self.x0, self.A, self.lin = sim, np.asarray(x0, float), A, lin
         self.K = max(1, int(round(step / dt)))
         self.dt, self.h = dt, self.K * dt
         n = A.shape[0]
@@ -281,13 +293,45 @@ class ExponentialMarcher:
             X, Xd = X[:keep], Xd[:keep]
         return self.dt * np.arange(X.shape[0]), X, Xd, complete, message, t_int
 
-    def outputs(self, t: np.ndarray, X: np.ndarray, Xd: np.ndarray):
-        """Outputs (loads, angles, load factor) evaluated exactly at every sample."""
+    def _exact(self, t: np.ndarray, X: np.ndarray, Xd: np.ndarray) -> np.ndarray:
+        if t.size == 0:
+            return np.zeros((0, self.sim.out_xd.size1_out(0)))
+        return np.array(self.sim.out_xd.map(t.size, "thread", 2)(t[None, :], X.T, Xd.T)[0]).T
+
+    def _nodes(self, n: int) -> list[np.ndarray]:
+        """Sample indices of the exact evaluations, one array per segment between input jumps: every step
+        end, and the samples on both sides of each jump."""
+        cuts = sorted({int(np.ceil(b / self.dt - 1e-9)) for b in self.sim.inputs.breakpoints()} - {0})
+        cuts = [c for c in cuts if 0 < c < n]
+        edges = [0] + cuts + [n]
+        steps = np.arange(0, n, self.K)
+        segs = []
+        for a, b in zip(edges[:-1], edges[1:]):
+            segs.append(np.unique(np.concatenate([[a, b - 1], steps[(steps >= a) & (steps < b)]])))
+        return segs
+
+    def outputs(self, t: np.ndarray, X: np.ndarray, Xd: np.ndarray, exact: bool = False):
+        """Outputs (loads, angles, load factor) at every sample: exact at the step ends (and at input jumps),
+        exact linear part plus the interpolated nonlinear remainder in between (class docstring); or the full
+        nonlinear output function at every sample (``exact``)."""
+        from scipy.interpolate import CubicSpline
+
         sim = self.sim
-        # every output exactly at every sample, from the interpolated state and state derivative
-        Y = np.array(sim.out_xd.map(t.size, "thread", 2)(t[None, :], X.T, Xd.T)[0]).T
         model = sim.model
         U = np.asarray(sim.u_trim, float)[None, :] + sim.inputs.delta_array(model.controls, t).T
+        if exact or self.lin is None or t.size < 3:
+            Y = self._exact(t, X, Xd)
+        else:
+            lin = self.lin
+            xd0 = equilibrium_xdot(model, lin.x0)
+            y0, Cxd, Cx, Cu, Cw = model.dense("output_jacobians")(xd0, lin.x0, lin.u0, lin.w0, lin.p)
+            dw = strip_wind_along_trim(model, lin, sim.disturbances)(t) - lin.w0[None, :] if sim.disturbances \
+                else np.zeros((t.size, Cw.shape[1]))
+            Y = y0.ravel()[None, :] + (X - lin.x0) @ Cx.T + (Xd - xd0) @ Cxd.T + (U - lin.u0) @ Cu.T + dw @ Cw.T
+            for nodes in self._nodes(t.size):
+                r = self._exact(t[nodes], X[nodes], Xd[nodes]) - Y[nodes]
+                span = slice(nodes[0], nodes[-1] + 1)
+                Y[span] += CubicSpline(t[nodes], r, axis=0)(t[span]) if nodes.size > 1 else r
         R = X[:, model.layout.groups["R"]]
         W = np.column_stack([np.broadcast_to(c, t.shape) for c in wind_at(sim.disturbances, R[:, 0], R[:, 1], R[:, 2])]) \
             if sim.disturbances else np.zeros((t.size, 3))
