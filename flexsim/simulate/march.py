@@ -11,6 +11,7 @@ Linear: d/dt dx = A dx + B [du; dw], dw the wind of each strip along the trim tr
 
 from __future__ import annotations
 
+import hashlib
 import time
 from dataclasses import dataclass, field
 
@@ -140,6 +141,8 @@ class NonlinearSimulator:
         self.rtol, self.atol = rtol, atol
         self._t, self._x, self._xdot = t, x, xdot
         self._integrators: dict = {}
+        self._etd_cache: dict = {}
+        self._dense_rhs = None
 
     def integrator(self, dt: float, n: int):
         key = (dt, n)
@@ -229,27 +232,13 @@ class ExponentialMarcher:
         self.sim, self.x0, self.A, self.lin = sim, np.asarray(x0, float), A, lin
         self.K = max(1, int(round(step / dt)))
         self.dt, self.h = dt, self.K * dt
-        n = A.shape[0]
-        # one block exponential for the sample interval dt: e^{dt A}, I1 = int_0^dt e^{sA} ds = dt phi1(dt A),
-        # I2 = int_0^dt e^{sA} (dt - s) ds = dt^2 phi2(dt A); longer intervals by composition:
-        # I1(k+1) = e^{dt A} I1(k) + I1(1), I2(k+1) = e^{dt A} I2(k) + I2(1) + k dt I1(1)  (tau_k = k dt)
-        Mx = np.zeros((3 * n, 3 * n))
-        Mx[:n, :n] = dt * A
-        Mx[:n, n:2 * n] = np.eye(n)
-        Mx[n:2 * n, 2 * n:] = np.eye(n)
-        ex = sla.expm(Mx)
-        E1, I1_1, I2_1 = ex[:n, :n], dt * ex[:n, n:2 * n], dt * dt * ex[:n, 2 * n:]
-        self.E, self.P1, self.P2 = [], [], []
-        Ek, I1, I2 = E1.copy(), I1_1.copy(), I2_1.copy()
-        for k in range(1, self.K + 1):
-            tau = k * dt
-            # tau phi1(tau A) = I1(k); tau^2 phi2(tau A) = int_0^tau e^{sA}(tau - s) ds = I2(k)
-            self.E.append(Ek)
-            self.P1.append(I1)
-            self.P2.append(I2 / self.h)
-            Ek, I1, I2 = E1 @ Ek, E1 @ I1 + I1_1, E1 @ I2 + I2_1 + tau * I1_1
-        self.S = np.hstack([np.vstack(m) for m in (self.E, self.P1, self.P2)])  # (K n, 3 n)
-        self._rhs = DenseRhs(sim)
+        key = (hashlib.sha1(np.ascontiguousarray(A, float).tobytes()).hexdigest(), dt, self.K)
+        if key not in sim._etd_cache:  # a gust family marches the same trim: build the coefficients once
+            sim._etd_cache[key] = _etd_coefficients(A, dt, self.K)
+        self.E, self.P1, self.P2, self.S = sim._etd_cache[key]
+        if sim._dense_rhs is None:
+            sim._dense_rhs = DenseRhs(sim)
+        self._rhs = sim._dense_rhs
 
     def run(self, t_end: float, limits: Limits) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool, str, float]:
         """(t, X, Xdot, complete, message, integrate seconds) at the output samples. The march keeps the step
@@ -260,6 +249,7 @@ class ExponentialMarcher:
         n = self.A.shape[0]
         K = self.K
         SK = self.S[(K - 1) * n:]  # the step end
+        q_idx, q_lim = _deflection_bounds(model, limits)
         y = np.zeros(n)
         f0 = self._rhs(0.0, self.x0)
         N_n = f0 - self.A @ y
@@ -273,7 +263,10 @@ class ExponentialMarcher:
             N_a = self._rhs(tn + self.h, self.x0 + a) - self.A @ a
             Z[i] = np.concatenate([y, N_n, N_a - N_n])
             y = SK @ Z[i]
-            bad = _first_bad(model, (self.x0 + y)[None, :], limits)
+            x_new = self.x0 + y
+            # cheap screen every step (finite, deflection bound); the reason is worked out only when it trips
+            bad = _first_bad(model, x_new[None, :], limits) if not (
+                np.all(np.isfinite(x_new)) and np.all(np.abs(x_new[q_idx]) * 2.0 <= q_lim)) else None
             if bad is not None:
                 done = i + 1
                 complete, message = False, f"run stopped at t = {tn + self.h:.6g} s: {bad[1]}"
@@ -281,7 +274,7 @@ class ExponentialMarcher:
             N_n = self._rhs(tn + self.h, self.x0 + y) - self.A @ y
         t_int = time.perf_counter() - t0
         Z = Z[:done]
-        Ys = (self.S @ Z.T).T.reshape(done, K, n)  # samples 1..K of every step
+        Ys = (Z @ self.S.T).reshape(done, K, n)  # samples 1..K of every step
         taus = self.dt * np.arange(1, K + 1)
         dN = Z[:, 2 * n:]
         Yd = Ys @ self.A.T + Z[:, None, n:2 * n] + taus[None, :, None] / self.h * dN[:, None, :]
@@ -338,6 +331,29 @@ class ExponentialMarcher:
         return Y, U, W
 
 
+def _etd_coefficients(A: np.ndarray, dt: float, K: int):
+    """e^{tau A}, tau phi1(tau A) and tau^2 phi2(tau A) / h at tau = k dt, k = 1..K (h = K dt), and the
+    stacked (K n, 3 n) interpolant matrix. One block exponential for the sample interval dt: e^{dt A},
+    I1 = int_0^dt e^{sA} ds = dt phi1(dt A), I2 = int_0^dt e^{sA} (dt - s) ds = dt^2 phi2(dt A); longer
+    intervals by composition: I1(k+1) = e^{dt A} I1(k) + I1(1), I2(k+1) = e^{dt A} I2(k) + I2(1) + k dt I1(1)."""
+    n, h = A.shape[0], K * dt
+    Mx = np.zeros((3 * n, 3 * n))
+    Mx[:n, :n] = dt * A
+    Mx[:n, n:2 * n] = np.eye(n)
+    Mx[n:2 * n, 2 * n:] = np.eye(n)
+    ex = sla.expm(Mx)
+    E1, I1_1, I2_1 = ex[:n, :n], dt * ex[:n, n:2 * n], dt * dt * ex[:n, 2 * n:]
+    E, P1, P2 = [], [], []
+    Ek, I1, I2 = E1.copy(), I1_1.copy(), I2_1.copy()
+    for k in range(1, K + 1):
+        tau = k * dt
+        E.append(Ek)
+        P1.append(I1)
+        P2.append(I2 / h)
+        Ek, I1, I2 = E1 @ Ek, E1 @ I1 + I1_1, E1 @ I2 + I2_1 + tau * I1_1
+    return E, P1, P2, np.hstack([np.vstack(m) for m in (E, P1, P2)])
+
+
 class DenseRhs:
     """F(t, x) of the simulator as numpy: the explicit rows and the dynamic block E_dd, rhs_d from CasADi
     (buffer API), the small dense solve by LAPACK (cheaper than CasADi's symbolic one)."""
@@ -354,6 +370,14 @@ class DenseRhs:
         if self.dyn.size:
             out[self.dyn] = np.linalg.solve(Edd, rhs.ravel())
         return out
+
+
+def _deflection_bounds(model: Model, limits: Limits) -> tuple[np.ndarray, np.ndarray]:
+    """Elastic state indices and the bound on 2 |q| for each (the test of _first_bad, flattened)."""
+    lay = model.layout
+    idx = [lay.component_q[cs.component.name] for cs in model.structures]
+    lim = [np.full(i.size, limits.tip_fraction * cs.component.length) for i, cs in zip(idx, model.structures)]
+    return (np.concatenate(idx).astype(int), np.concatenate(lim)) if idx else (np.zeros(0, int), np.zeros(0))
 
 
 def _first_bad(model: Model, X: np.ndarray, limits: Limits):
