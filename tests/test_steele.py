@@ -40,6 +40,12 @@ def test_flutter_modes_and_static_instability(res):
     # x = 0.30: static (aperiodic) pitch instability at low speed with QS, none with US
     assert "unstable already" in _entry(res, "clean x=0.30", "QS")["note"]
     assert "unstable" not in _entry(res, "clean x=0.30", "US")["note"]
+    # a leading-edge tip store moves the CG forward and removes the static instability (Steele Figs. 17-18);
+    # what remains unstable is the phugoid, which Steele's model (no surge) does not have
+    for beta in ("0.30", "0.60"):
+        note = _entry(res, f"x=0.30 LE store beta={beta}", "QS")["note"]
+        assert "aperiodic" not in note, (beta, note)
+    assert "aperiodic" in _entry(res, "clean x=0.30", "QS")["note"]
 
 
 def test_quasi_steady_and_unsteady_curves_cross_near_x_037(res):
