@@ -1,7 +1,9 @@
 """Wall time of a 10 s vertical-gust run of the business jet (UA, US/Jones) with 1 kHz output: real-time
 factors (simulated seconds per wall second) of the nonlinear and the linear model, and the share of the wall
-time spent writing the recording. The nonlinear real-time factor is that of a run with the simulator built
-(a scenario's gust family reuses the model); the one including the one-time symbolic build is printed too.
+time spent writing the recording. The nonlinear real-time factor is that of a new gust on a model whose
+functions exist (a scenario's gust family: every run after the first), with the right-hand side compiled
+(the library is cached in $FLEXSIM_CACHE or ~/.cache/flexsim; the first run, which may compile it, is
+printed too), and the same run in CasADi's virtual machine for comparison.
 Last line: one JSON object (realtime_factor_nonlinear, realtime_factor_linear, recording_share, ...).
 
 Run: python benchmarks/gust_run.py [t_end]
@@ -44,35 +46,47 @@ def main():
     model = build_model(spec, "jones")
     tr = TrimSolver(model, "flexible").solve(FlightCondition("level", V, rho, spec.compressibility.factor(mach),
                                                              altitude=h_alt))
-    gust = [OneMinusCosine(design_gust_velocity(30.0, h_alt, 0.8), 30.0, 20.0)]
+    gust = [OneMinusCosine(design_gust_velocity(60.0, h_alt, 0.8), 60.0, 20.0)]  # warms up the model's functions
+    gust2 = [OneMinusCosine(design_gust_velocity(30.0, h_alt, 0.8), 30.0, 20.0)]  # the timed run
     out = {}
     with tempfile.TemporaryDirectory() as tmp:
         t0 = time.perf_counter()
-        sim = NonlinearSimulator(model, tr.p, tr.u, gust)
         lin = linearize(model, tr.x, tr.u, tr.w, tr.p)
         A = np.linalg.solve(lin.E, lin.J)
-        setup = time.perf_counter() - t0
-        h = sim.run_etd(tr.x, A, t_end, dt, step=0.02, lin=lin)
-        wall_nl = time.perf_counter() - t0
+        sim = NonlinearSimulator(model, tr.p, tr.u, gust, compiled=True)
+        h = sim.run_etd(tr.x, A, t_end, dt, step=0.02, lin=lin)  # builds (or loads) the compiled library
+        wall_first = time.perf_counter() - t0
         t3 = time.perf_counter()
-        h = sim.run_etd(tr.x, A, t_end, dt, step=0.02, lin=lin)  # again, with the simulator's functions built
+        sim = NonlinearSimulator(model, tr.p, tr.u, gust2, compiled=True)  # another gust, same model
+        h = sim.run_etd(tr.x, A, t_end, dt, step=0.02, lin=lin)
         run_nl = time.perf_counter() - t3
+        t4 = time.perf_counter()
+        vm = NonlinearSimulator(model, tr.p, tr.u, gust2)
+        h_vm = vm.run_etd(tr.x, A, t_end, dt, step=0.02, lin=lin)
+        run_vm = time.perf_counter() - t4
         t1 = time.perf_counter()
         write_recording(Path(tmp) / "gust.rrd", h, model, "benchmark")
         rec = time.perf_counter() - t1
-        print(f"nonlinear (ETD2, 20 ms steps): {model.n_x} states, {t_end:g} s at {1 / dt:g} Hz output: "
-              f"simulator build {setup:.2f} s, first run {wall_nl - setup:.2f} s, run {run_nl:.2f} s "
-              f"(steps {h.integrate_seconds:.2f} s), recording {rec:.2f} s; complete {h.complete}")
+        print(f"nonlinear (ETD2, 20 ms steps, {h.extra['rhs']} right-hand side): {model.n_x} states, {t_end:g} s at "
+              f"{1 / dt:g} Hz output: first run with the model's functions built (and the library compiled "
+              f"unless cached) {wall_first:.2f} s; a new gust {run_nl:.2f} s (steps {h.integrate_seconds:.2f} s); "
+              f"virtual machine {run_vm:.2f} s (steps {h_vm.integrate_seconds:.2f} s); recording {rec:.2f} s; "
+              f"complete {h.complete}")
+        dy = np.abs(h.y - h_vm.y).max(axis=0) / (np.abs(h_vm.y - h_vm.y[0]).max(axis=0) + 1e-300)
+        print(f"compiled vs virtual machine: max difference {np.nanmax(dy[np.isfinite(dy)]):.1e} of an output's "
+              f"excursion")
         LinearSimulator(lin, dt)  # builds the model's output jacobians once (cached, like the nonlinear functions)
         t2 = time.perf_counter()
         ls = LinearSimulator(lin, dt)
-        hl = ls.run(t_end, lambda t: np.zeros((len(model.controls), t.size)), strip_wind_along_trim(model, lin, gust))
+        hl = ls.run(t_end, lambda t: np.zeros((len(model.controls), t.size)), strip_wind_along_trim(model, lin, gust2))
         wall_l = time.perf_counter() - t2
         print(f"linear: {wall_l:.2f} s (discretization and march); peak load factor nonlinear "
               f"{h.output('load_factor').max():.4f}, linear {hl.output('load_factor').max():.4f}")
     out = {"realtime_factor_nonlinear": t_end / run_nl, "realtime_factor_linear": t_end / wall_l,
-           "recording_share": rec / (run_nl + rec), "realtime_factor_nonlinear_with_setup": t_end / wall_nl,
-           "nonlinear_run_s": run_nl, "nonlinear_with_setup_s": wall_nl, "linear_wall_s": wall_l, "recording_s": rec}
+           "recording_share": rec / (run_nl + rec), "realtime_factor_nonlinear_vm": t_end / run_vm,
+           "realtime_factor_nonlinear_first_run": t_end / wall_first,
+           "nonlinear_run_s": run_nl, "nonlinear_vm_s": run_vm, "first_run_s": wall_first, "linear_wall_s": wall_l,
+           "recording_s": rec}
     print(json.dumps(out))
 
 

@@ -160,6 +160,7 @@ class Step(_Strict):
     geometry_rate: float = Field(default=50.0, gt=0)
     rtol: float = Field(default=1e-6, gt=0, lt=1e-2)
     integrator: Literal["etd2", "cvodes"] = "etd2"
+    compiled: bool = False  # etd2: the model's right-hand side and outputs as machine code (compiled once, cached)
     step: float | None = Field(default=None, gt=0)
     overrides: dict[str, float | list[float] | bool] = {}
     aircraft: str | None = None  # this step's aircraft file (relative to the scenario), instead of the scenario's
@@ -629,7 +630,7 @@ class Runner:
                         self.progress(f"{step.label}: {kind} run {tag}")
                         if kind == "nonlinear":
                             sim = NonlinearSimulator(model, eq.p, eq.u, dist, inputs, rtol=step.rtol,
-                                                     atol=step.rtol * 1e-2, free=free)
+                                                     atol=step.rtol * 1e-2, free=free, compiled=step.compiled)
                             if step.integrator == "cvodes":
                                 h = sim.run(x0, step.t_end, step.dt, limits)
                             else:

@@ -286,3 +286,38 @@ def test_recording_quaternions_are_the_body_to_inertial_rotations():
     q = quaternions_xyzw(theta)
     for th, qk in zip(theta, q):
         np.testing.assert_allclose(Rotation.from_quat(qk).as_matrix(), np.array(c_bi(th)).T, atol=1e-14)
+
+
+def test_compiled_right_hand_side_equals_the_virtual_machine(trainer, tmp_path, monkeypatch):
+    """The ETD march with the parametric right-hand side compiled to machine code (cached library) gives the
+    virtual machine's right-hand side to rounding and the same history; without a C compiler it falls back
+    and says so."""
+    from flexsim.model import compiled
+    from flexsim.simulate.inputs import ControlInput, InputSet
+    from flexsim.simulate.march import ParametricRhs
+
+    monkeypatch.setenv("FLEXSIM_CACHE", str(tmp_path / "cache"))
+    _, model, tr = trainer
+    g = [gusts.OneMinusCosine(5.0, 10.0, 15.0)]
+    inputs = InputSet((ControlInput("elevator", "doublet", np.radians(2.0), 0.3, 0.25),))
+    lin = linearize(model, tr.x, tr.u, tr.w, tr.p)
+    A = np.linalg.solve(lin.E, lin.J)
+    vm = NonlinearSimulator(model, tr.p, tr.u, g, inputs)
+    fast = NonlinearSimulator(model, tr.p, tr.u, g, inputs, compiled=True)
+    if compiled.compiler() is None:
+        h = fast.run_etd(tr.x, A, 0.2, 0.002, step=0.01, lin=lin)
+        assert h.complete and "compiling failed" in h.extra["rhs"]
+        return
+    f_vm, f_c = ParametricRhs(vm), ParametricRhs(fast, compile=True)
+    assert list((tmp_path / "cache").glob("flexsim_rhs_*.so"))
+    rng = np.random.default_rng(5)
+    for t in (0.0, 0.35, 0.6):
+        x = tr.x + 1e-2 * rng.standard_normal(tr.x.size)
+        x[model.layout.groups["R"]] += [15.0 + 60.0 * t, 0.0, 0.0]  # inside the gust
+        a, b = f_vm(t, x), f_c(t, x)
+        np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12 * np.abs(a).max())
+    h_vm = vm.run_etd(tr.x, A, 1.0, 0.002, step=0.01, lin=lin)
+    h_c = fast.run_etd(tr.x, A, 1.0, 0.002, step=0.01, lin=lin)
+    assert h_c.extra["rhs"] == "compiled" and h_vm.extra["rhs"] == "virtual machine"
+    np.testing.assert_allclose(h_c.x, h_vm.x, rtol=1e-9, atol=1e-9)
+    np.testing.assert_allclose(h_c.y, h_vm.y, rtol=1e-9, atol=1e-6)

@@ -14,10 +14,12 @@ from __future__ import annotations
 import hashlib
 import time
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import casadi as ca
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg.lapack import dgesv
 
 from ..aero.gusts import wind_at
 from ..linear import LinearModel, equilibrium_xdot
@@ -108,52 +110,77 @@ def wind_expression(model: Model, x, disturbances):
 
 
 class NonlinearSimulator:
-    """The ODE of a model at fixed parameters p with a disturbance field and control histories."""
+    """The ODE of a model at fixed parameters p with a disturbance field and control histories.
+
+    Two evaluations of the same equations: for CVODES, the inputs and the wind field substituted into one
+    symbolic right-hand side (built on first use: seconds for a large model); for the ETD march, the model's
+    parametric right-hand side and outputs (x, u, w, p), shared by every run of the model, with u(t) and the
+    strip winds evaluated in numpy, in CasADi's virtual machine or, with ``compiled``, as machine code from a
+    cached library (flexsim.model.compiled)."""
 
     def __init__(self, model: Model, p, u_trim, disturbances=(), inputs: InputSet = InputSet(),
-                 rtol: float = 1e-8, atol: float = 1e-9, free: np.ndarray | None = None):
-        s = model._sym
+                 rtol: float = 1e-8, atol: float = 1e-9, free: np.ndarray | None = None, compiled: bool = False):
         self.model = model
+        self.p = np.asarray(p, float)
         self.u_trim, self.inputs, self.disturbances = np.asarray(u_trim, float), inputs, tuple(disturbances)
+        self.free = free
+        self.rtol, self.atol = rtol, atol
+        self.compiled = compiled
+        self.rhs_kind = "virtual machine"
+        self._integrators: dict = {}
+        self._dense_rhs = None
+
+    @cached_property
+    def _symbolic(self) -> dict:
+        """The inputs and the wind field substituted into the model: t, x, xdot(t, x), u(t), the outputs."""
+        model, s = self.model, self.model._sym
         t = ca.SX.sym("t")
         x = s["x"]
-        u_expr = ca.DM(np.asarray(u_trim, float)) + ca.vertcat(*inputs.delta(model.controls, t)) if model.controls else ca.SX(0, 1)
-        w_expr = wind_expression(model, x, disturbances)
-        subs_in = [s["u"], s["w"], s["p"]]
-        subs_out = [u_expr, w_expr, ca.DM(np.asarray(p, float))]
+        u_expr = ca.DM(self.u_trim) + ca.vertcat(*self.inputs.delta(model.controls, t)) if model.controls \
+            else ca.SX(0, 1)
+        w_expr = wind_expression(model, x, self.disturbances)
+        subs_in, subs_out = [s["u"], s["w"], s["p"]], [u_expr, w_expr, ca.DM(self.p)]
         r = ca.substitute([s["r_closed"]], subs_in, subs_out)[0]
-        xdot = _explicit_xdot(model, r, s["xdot"], free)
-        expl, self._dyn, Edd, rhs_d = _explicit_xdot(model, r, s["xdot"], free, pieces=True)
-        self.rhs_pieces = ca.Function("rhs_pieces", [t, x], [expl, Edd, rhs_d])
+        xdot = _explicit_xdot(model, r, s["xdot"], self.free)
         y = ca.substitute([ca.substitute(s["outputs"], s["alpha_eff"], model._aeff)], subs_in + [s["xdot"]],
                           subs_out + [xdot])[0]
         R = x[model.layout.groups["R"]]
-        wind_O = ca.vertcat(*wind_at(disturbances, R[0], R[1], R[2])) if disturbances else ca.DM.zeros(3)
-        self.rhs = ca.Function("rhs", [t, x], [xdot])
-        self.out = ca.Function("out", [t, x], [y, u_expr, wind_O])
-        xd_in = ca.SX.sym("xd", model.n_x)
-        y_xd = ca.substitute([ca.substitute(s["outputs"], s["alpha_eff"], model._aeff)], subs_in + [s["xdot"]],
-                             subs_out + [xd_in])[0]
-        self._y_xd, self._xd_in = y_xd, xd_in
-        self.out_xd = ca.Function("out_xd", [t, x, xd_in], [y_xd, u_expr, wind_O])
-        self.out_u = ca.Function("out_u", [t, x], [u_expr, wind_O])
-        self.free = free
-        self.rtol, self.atol = rtol, atol
-        self._t, self._x, self._xdot = t, x, xdot
-        self._integrators: dict = {}
-        self._etd_cache: dict = {}
-        self._dense_rhs = None
+        wind_O = ca.vertcat(*wind_at(self.disturbances, R[0], R[1], R[2])) if self.disturbances else ca.DM.zeros(3)
+        return {"t": t, "x": x, "xdot": xdot, "out": ca.Function("out", [t, x], [y, u_expr, wind_O])}
+
+    @property
+    def rhs(self) -> ca.Function:
+        sym = self._symbolic
+        return ca.Function("rhs", [sym["t"], sym["x"]], [sym["xdot"]])
+
+    def controls_at(self, t: np.ndarray) -> np.ndarray:
+        """u(t) at the times t: (n_t, n_controls)."""
+        t = np.atleast_1d(np.asarray(t, float))
+        return self.u_trim[None, :] + self.inputs.delta_array(self.model.controls, t).T
+
+    def strip_winds(self, X: np.ndarray) -> np.ndarray:
+        """Inertial wind at every strip (strip-major, 3 per strip) for the states X (n_t, n_x): the
+        disturbance field at R + C_bi^T r_j(q), as wind_expression (n_t, 3 n_strips)."""
+        model = self.model
+        n_s = model.n_strips
+        if not (self.disturbances and n_s):
+            return np.zeros((X.shape[0], 3 * n_s))
+        P = np.asarray(strip_positions(model).map(X.shape[0])(X.T)).reshape(3, n_s, X.shape[0], order="F")
+        comps = wind_at(self.disturbances, P[0], P[1], P[2])  # each (n_s, n_t)
+        W = np.stack([np.broadcast_to(c, (n_s, X.shape[0])) for c in comps], axis=0)  # (3, n_s, n_t)
+        return W.transpose(2, 1, 0).reshape(X.shape[0], 3 * n_s)
 
     def integrator(self, dt: float, n: int):
         key = (dt, n)
         if key not in self._integrators:
             t0 = ca.SX.sym("t0")
-            tau = self._t
-            ode = ca.substitute(self._xdot, tau, tau + t0)
+            sym = self._symbolic
+            tau = sym["t"]
+            ode = ca.substitute(sym["xdot"], tau, tau + t0)
             # steps no longer than the output interval: a smooth start must not let the integrator step over a
             # gust or an input that comes later
             opts = {"reltol": self.rtol, "abstol": self.atol, "max_num_steps": 100000, "max_step_size": dt}
-            self._integrators[key] = ca.integrator("march", "cvodes", {"x": self._x, "t": tau, "p": t0, "ode": ode},
+            self._integrators[key] = ca.integrator("march", "cvodes", {"x": sym["x"], "t": tau, "p": t0, "ode": ode},
                                                    0.0, list(dt * np.arange(1, n + 1)), opts)
         return self._integrators[key]
 
@@ -170,7 +197,7 @@ class NonlinearSimulator:
         model = self.model
         return History("nonlinear", t, X, Y, U, W, model.layout.names, model.output_names, model.controls,
                        complete, message, time.perf_counter() - t_start, t_int,
-                       {"scheme": "etd2", "step": m.h,
+                       {"scheme": "etd2", "step": m.h, "rhs": self.rhs_kind,
                         "outputs": "exact" if exact_outputs or lin is None else "linear + interpolated remainder"})
 
     def run(self, x0, t_end: float, dt: float, limits: Limits = Limits(), chunk: int = 200) -> History:
@@ -206,7 +233,7 @@ class NonlinearSimulator:
             k += m
         X = np.array(xs)
         t = dt * np.arange(X.shape[0])
-        Y, U, Wd = _outputs(self.out, t, X)
+        Y, U, Wd = _outputs(self._symbolic["out"], t, X)
         return History("nonlinear", t, X, Y, U, Wd, model.layout.names, model.output_names, model.controls,
                        complete, message, time.perf_counter() - t_start, t_int)
 
@@ -233,11 +260,21 @@ class ExponentialMarcher:
         self.K = max(1, int(round(step / dt)))
         self.dt, self.h = dt, self.K * dt
         key = (hashlib.sha1(np.ascontiguousarray(A, float).tobytes()).hexdigest(), dt, self.K)
-        if key not in sim._etd_cache:  # a gust family marches the same trim: build the coefficients once
-            sim._etd_cache[key] = _etd_coefficients(A, dt, self.K)
-        self.E, self.P1, self.P2, self.S = sim._etd_cache[key]
+        cache = _model_cache(sim.model, "_etd_coefficients")
+        if key not in cache:  # a gust family marches the same trim: build the coefficients once
+            cache.clear()  # (one trim at a time: the matrices are large)
+            cache[key] = _etd_coefficients(A, dt, self.K)
+        self.E, self.P1, self.P2, self.S = cache[key]
         if sim._dense_rhs is None:
-            sim._dense_rhs = DenseRhs(sim)
+            if sim.compiled:
+                from ..model.compiled import CompileError
+
+                try:
+                    sim._dense_rhs, sim.rhs_kind = ParametricRhs(sim, compile=True), "compiled"
+                except CompileError as e:  # keep the virtual machine, and say so in the history
+                    sim.rhs_kind = f"virtual machine (compiling failed: {e})"
+            if sim._dense_rhs is None:
+                sim._dense_rhs = ParametricRhs(sim, compile=False)
         self._rhs = sim._dense_rhs
 
     def run(self, t_end: float, limits: Limits) -> tuple[np.ndarray, np.ndarray, np.ndarray, bool, str, float]:
@@ -274,12 +311,17 @@ class ExponentialMarcher:
             N_n = self._rhs(tn + self.h, self.x0 + y) - self.A @ y
         t_int = time.perf_counter() - t0
         Z = Z[:done]
-        Ys = (Z @ self.S.T).reshape(done, K, n)  # samples 1..K of every step
         taus = self.dt * np.arange(1, K + 1)
         dN = Z[:, 2 * n:]
-        Yd = Ys @ self.A.T + Z[:, None, n:2 * n] + taus[None, :, None] / self.h * dN[:, None, :]
-        X = np.vstack([self.x0[None, :], (Ys + self.x0).reshape(-1, n)])[: n_out + 1]
-        Xd = np.vstack([f0[None, :], Yd.reshape(-1, n)])[: n_out + 1]
+        X = np.empty((1 + done * K, n))
+        Xd = np.empty((1 + done * K, n))
+        X[0], Xd[0] = self.x0, f0
+        Ys = np.matmul(Z, self.S.T, out=X[1:].reshape(done, K * n)).reshape(done, K, n)  # samples 1..K
+        Yd = Xd[1:].reshape(done, K, n)
+        np.matmul(Ys, self.A.T, out=Yd)
+        Yd += Z[:, None, n:2 * n] + taus[None, :, None] / self.h * dN[:, None, :]
+        X[1:] += self.x0
+        X, Xd = X[: n_out + 1], Xd[: n_out + 1]
         if not complete:
             bad = _first_bad(model, X, limits)
             keep = bad[0] if bad is not None else X.shape[0]
@@ -287,9 +329,23 @@ class ExponentialMarcher:
         return self.dt * np.arange(X.shape[0]), X, Xd, complete, message, t_int
 
     def _exact(self, t: np.ndarray, X: np.ndarray, Xd: np.ndarray) -> np.ndarray:
+        sim = self.sim
+        f = parametric_outputs(sim.model)
+        if sim.rhs_kind == "compiled":  # the library of the outputs too (built once per model, cached)
+            cache = _model_cache(sim.model, "_compiled_outputs")
+            if "f" not in cache:
+                from ..model.compiled import CompileError, compiled
+
+                try:
+                    cache["f"] = compiled(f)
+                except CompileError:
+                    cache["f"] = f
+            f = cache["f"]
         if t.size == 0:
-            return np.zeros((0, self.sim.out_xd.size1_out(0)))
-        return np.array(self.sim.out_xd.map(t.size, "thread", 2)(t[None, :], X.T, Xd.T)[0]).T
+            return np.zeros((0, f.size1_out(0)))
+        U, W = sim.controls_at(t), sim.strip_winds(X)
+        P = np.broadcast_to(sim.p[:, None], (sim.p.size, t.size))
+        return np.array(f.map(t.size, "thread", 2)(X.T, Xd.T, U.T, W.T, P)).T
 
     def _nodes(self, n: int) -> list[np.ndarray]:
         """Sample indices of the exact evaluations, one array per segment between input jumps: every step
@@ -317,7 +373,7 @@ class ExponentialMarcher:
         else:
             lin = self.lin
             xd0 = equilibrium_xdot(model, lin.x0)
-            y0, Cxd, Cx, Cu, Cw = model.dense("output_jacobians")(xd0, lin.x0, lin.u0, lin.w0, lin.p)
+            y0, Cxd, Cx, Cu, Cw = output_jacobians(lin)
             dw = strip_wind_along_trim(model, lin, sim.disturbances)(t) - lin.w0[None, :] if sim.disturbances \
                 else np.zeros((t.size, Cw.shape[1]))
             Y = y0.ravel()[None, :] + (X - lin.x0) @ Cx.T + (Xd - xd0) @ Cxd.T + (U - lin.u0) @ Cu.T + dw @ Cw.T
@@ -354,21 +410,88 @@ def _etd_coefficients(A: np.ndarray, dt: float, K: int):
     return E, P1, P2, np.hstack([np.vstack(m) for m in (E, P1, P2)])
 
 
-class DenseRhs:
-    """F(t, x) of the simulator as numpy: the explicit rows and the dynamic block E_dd, rhs_d from CasADi
-    (buffer API), the small dense solve by LAPACK (cheaper than CasADi's symbolic one)."""
+def _model_cache(model: Model, name: str) -> dict:
+    return model.__dict__.setdefault(name, {})
 
-    def __init__(self, sim: "NonlinearSimulator"):
+
+def output_jacobians(lin: LinearModel):
+    """y0, C_xd, C_x, C_u, C_w of the outputs at the trim of ``lin`` (evaluated once per linear model)."""
+    if "_output_jacobians" not in lin.__dict__:
+        xd0 = equilibrium_xdot(lin.model, lin.x0)
+        lin.__dict__["_output_jacobians"] = lin.model.dense("output_jacobians")(xd0, lin.x0, lin.u0, lin.w0, lin.p)
+    return lin.__dict__["_output_jacobians"]
+
+
+def parametric_rhs(model: Model, free: np.ndarray | None = None) -> tuple[ca.Function, np.ndarray]:
+    """(x, u, w, p) -> (explicit rows, E_dd, rhs_d) of the model's ODE (as _explicit_xdot) and the dynamic
+    rows: independent of the disturbances and inputs, so one function (and one compiled library) serves every
+    run of the model; cached on it."""
+    key = None if free is None else tuple(int(i) for i in np.sort(free))
+    cache = _model_cache(model, "_parametric_rhs")
+    if key not in cache:
+        s = model._sym
+        expl, dyn, Edd, rhs_d = _explicit_xdot(model, s["r_closed"], s["xdot"], free, pieces=True)
+        cache[key] = (ca.Function("flexsim_rhs", [s["x"], s["u"], s["w"], s["p"]], [expl, Edd, rhs_d]), dyn)
+    return cache[key]
+
+
+def parametric_outputs(model: Model) -> ca.Function:
+    """(x, xdot, u, w, p) -> the output quantities (loads, angles, load factor); cached on the model."""
+    cache = _model_cache(model, "_parametric_outputs")
+    if "f" not in cache:
+        s = model._sym
+        y = ca.substitute(s["outputs"], s["alpha_eff"], model._aeff)
+        cache["f"] = ca.Function("flexsim_outputs", [s["x"], s["xdot"], s["u"], s["w"], s["p"]], [y])
+    return cache["f"]
+
+
+def strip_positions(model: Model) -> ca.Function:
+    """x -> inertial positions R + C_bi^T r_j(q) of the strips' three-quarter-chord points (3, n_strips)."""
+    cache = _model_cache(model, "_strip_positions")
+    if "f" not in cache:
+        s = model._sym
+        x, g = s["x"], model.layout.groups
+        cache["f"] = ca.Function("strip_positions", [x], [x[g["R"]] + ca.mtimes(c_bi(x[g["Theta"]]).T, s["strip_r"])])
+    return cache["f"]
+
+
+class ParametricRhs:
+    """F(t, x) of a simulator as numpy: u(t) and the wind at every strip's inertial position in numpy, then
+    the parametric right-hand side (explicit rows, dynamic block E_dd, rhs_d; CasADi buffer API, compiled
+    or in the virtual machine) and the small dense solve E_dd nu_dot = rhs_d by LAPACK."""
+
+    def __init__(self, sim: "NonlinearSimulator", compile: bool = False):
+        from ..model.compiled import compiled
         from ..model.evaluate import DenseFunction
 
-        self.f = DenseFunction(sim.rhs_pieces)
-        self.dyn = sim._dyn
+        model = sim.model
+        f, self.dyn = parametric_rhs(model, sim.free)
+        key = (None if sim.free is None else tuple(int(i) for i in np.sort(sim.free)), compile)
+        cache = _model_cache(model, "_dense_rhs")  # evaluators (and libraries) shared by a gust family
+        if key not in cache:
+            cache[key] = DenseFunction(compiled(f) if compile else f)
+        if "pos" not in cache:
+            cache["pos"] = DenseFunction(strip_positions(model))
+        self.sim, self.f, self.pos = sim, cache[key], cache["pos"]
+        self.n_s = model.n_strips
+        self.u_const = sim.controls_at(0.0)[0] if not sim.inputs.inputs else None
+        self._w = np.zeros((self.n_s, 3))  # strip winds, strip-major
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
-        out, Edd, rhs = self.f(t, x)
+        sim = self.sim
+        u = self.u_const if self.u_const is not None else sim.controls_at(t)[0]
+        w = self._w
+        if sim.disturbances and self.n_s:
+            P = self.pos(x)[0]
+            for k, c in enumerate(wind_at(sim.disturbances, P[0], P[1], P[2])):
+                w[:, k] = c
+        out, Edd, rhs = self.f(x, u, w.ravel(), sim.p)
         out = out.ravel()
         if self.dyn.size:
-            out[self.dyn] = np.linalg.solve(Edd, rhs.ravel())
+            _, _, sol, info = dgesv(Edd, rhs.ravel(), overwrite_a=True, overwrite_b=True)
+            if info != 0:
+                raise np.linalg.LinAlgError(f"singular mass matrix block at t = {t:.6g} s")
+            out[self.dyn] = sol
         return out
 
 
@@ -430,7 +553,7 @@ class LinearSimulator:
         F1, F2 = ex[:n, n : n + m], ex[:n, n + m :]
         self.G0, self.G1 = F1 - F2, F2
         xd0 = equilibrium_xdot(model, lin.x0)
-        y0, Cxd, Cx, Cu, Cw = model.dense("output_jacobians")(xd0, lin.x0, lin.u0, lin.w0, lin.p)
+        y0, Cxd, Cx, Cu, Cw = output_jacobians(lin)
         self.y0 = y0.ravel()
         self.Cx, self.Cxd, self.Cu, self.Cw = Cx, Cxd, Cu, Cw
 
