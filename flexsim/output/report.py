@@ -87,8 +87,8 @@ def markdown(results: dict) -> str:
     for mt in results.get("modes", []):
         md += [f"## Modes (Nguyen Table 1 form): {mt['label']}, {mt['case']}, {mt['aero']} ({mt['aero_model']}), "
                f"M {_fmt(mt['mach'])}, h {_fmt(mt['altitude_m'])} m", ""]
-        md += _table(["mode", "symmetry", "structural (Hz)", "aeroelastic (Hz)", "damping ratio"],
-                     [[m["name"], m["symmetry"], m["structural_hz"], m["aeroelastic_hz"], m["damping_ratio"]]
+        md += _table(["mode", "symmetry", "structural (Hz)", "aeroelastic (Hz)", "damping ratio", "real part (1/s)"],
+                     [[m["name"], m["symmetry"], m["structural_hz"], m["aeroelastic_hz"], m["damping_ratio"], m["re"]]
                       for m in mt["modes"]])
     if results.get("time_runs"):
         md += ["## Time runs", ""]
