@@ -684,7 +684,8 @@ class Runner:
             "frequency_hz": f["frequency"] / (2 * np.pi) if f else None,
             "reduced_frequency": f.get("reduced_frequency") if f else None, "mode": f["mode"] if f else None,
             "mode_at_flutter": f.get("mode_at_flutter") if f else None,
-            "body_freedom": bool(f.get("body_freedom")) if f else None, "trim": f.get("trim") if f else None,
+            "body_freedom": bool(f.get("body_freedom")) if f else None,
+            "body_participation": f.get("body_participation") if f else None, "trim": f.get("trim") if f else None,
             "note": "; ".join(res.notes + ([] if f else [f"no flutter {rng}"])),
         })
         d = res.divergence

@@ -57,6 +57,10 @@ def test_body_freedom_flutter_mode(res):
     paper's body-freedom flutter); engines outboard: a symmetric bending mode coupled with the short period."""
     assert _entry(res, "eta=0,0.5")["mode"] == "short period"
     assert _entry(res, "eta=0.6,0.9")["mode"].startswith("wing sym bending")
+    # the body pitches with the wing: 0.27 and 0.18 rad per metre of tip flap (measured), plunge of the same order
+    for conf in PAPER:
+        body = _entry(res, conf)["body_participation"]
+        assert body["pitch (rad)"][0] > 0.1 and body["plunge, up + (m)"][0] > 0.05, (conf, body)
 
 
 @pytest.mark.parametrize("label,conf", [("case a", "eta=0,0.5"), ("case b", "eta=0.6,0.9")])

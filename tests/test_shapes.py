@@ -66,5 +66,31 @@ def test_mirrored_halves_of_a_symmetric_mode_have_equal_flap_and_twist(root):
     assert set(shape) >= {right, left}
     np.testing.assert_allclose(shape[right]["flap"], shape[left]["flap"], atol=1e-12)
     np.testing.assert_allclose(shape[right]["twist"], shape[left]["twist"], atol=1e-12)
-    assert max(np.max(np.abs(v["flap"])) for v in shape.values()) == pytest.approx(1.0)  # normalized
+    assert max(np.max(np.abs(v["flap"])) for k, v in shape.items() if k != "_body") == pytest.approx(1.0)
     assert np.max(np.abs(shape[right]["flap"])) > 0.1
+
+
+def test_body_participation_of_a_free_aircraft_mode(root):
+    """A state vector with pitch theta = 0.02 rad and plunge z_D = -0.3 m (up) a quarter period ahead of a
+    unit wing-tip flap deflection: the body participation reports them per unit flap with their phases."""
+    spec = load_aircraft(root / "aircraft" / "business_jet.toml")
+    model = build_model(spec, "qs")
+    lay = model.layout
+    x = np.zeros(lay.n, complex)
+    offset = 0
+    for cs in model.structures:
+        if cs.component.name == "wing_right":
+            x[np.asarray(lay.groups["q"])[offset]] = 1.0  # first flap shape; the mirror adds the left half
+        offset += cs.n
+    x = 0.5 * (x + model.mirror @ x)
+    ref = mode_shape(model, x, np.arange(lay.n))
+    assert max(np.max(np.abs(v["flap"])) for k, v in ref.items() if k != "_body") == pytest.approx(1.0)
+    assert all(m == 0.0 for m, _ in ref["_body"].values())  # a purely elastic vector
+    x[lay.names.index("theta")] = 0.02j
+    x[lay.names.index("z_D")] = -0.3j
+    body = mode_shape(model, x, np.arange(lay.n), speed=200.0)["_body"]
+    m, ph = body["pitch (rad)"]
+    assert abs(ph) == pytest.approx(90.0, abs=1e-9)  # a quarter period from the flap
+    m2, ph2 = body["plunge, up + (m)"]
+    assert m2 / m == pytest.approx(15.0, rel=1e-12) and ph2 == pytest.approx(ph, abs=1e-9)  # up, in phase
+    assert body["angle of attack w/V (rad)"][0] == 0.0

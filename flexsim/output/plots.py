@@ -237,7 +237,13 @@ def mode_shape_plot(shape: dict, title: str, path: Path) -> Path:
     """Flap, chordwise and twist deflection of every component along its span (real part in the phase of
     the largest flap deflection, which is 1) for a flutter or divergence mode."""
     fig, axes = plt.subplots(1, 3, figsize=(12, 4), layout="constrained")
+    body = shape.get("_body")
+    if body:  # rigid-body participation of the mode (body-freedom flutter), per unit largest flap
+        title += "\nbody per unit flap: " + ", ".join(f"{k} {m:.3g} at {ph:+.0f} deg" for k, (m, ph) in body.items()
+                                                        if m > 0)
     for name, v in shape.items():
+        if name == "_body":
+            continue
         s = np.asarray(v["s"])
         x = s / s[-1] if s[-1] > 0 else s
         for ax, key in zip(axes, ("flap", "chord", "twist")):

@@ -116,7 +116,9 @@ def run_p(model: Model, view: str, speeds, eq_of: EquilibriumOf, aero: str) -> M
         res.divergence = {"speed": d.speed, "mode": d.mode}
     for entry, c in ((res.flutter, f), (res.divergence, d)):
         if entry is not None and c.vector is not None and model.structure.n_q:
-            entry["shape"] = mode_shape(model, c.vector, c.states)
+            entry["shape"] = mode_shape(model, c.vector, c.states, speed=c.speed)
+            if "_body" in entry["shape"]:  # rigid-body participation per unit of the largest flap deflection
+                entry["body_participation"] = entry["shape"]["_body"]
     if sw.unstable_at_start:
         res.notes.append(f"unstable already at {sw.speeds[0]:.6g} m/s: {', '.join(sw.unstable_at_start)}")
     if sw.stopped:
