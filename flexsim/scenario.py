@@ -665,7 +665,9 @@ class Runner:
                  "time_of_peak_s": float(h.t[k]) if n.size else None,
                  "peak_root_bending_Nm": max(bending.values()) if bending else None,
                  "peak_root_bending_by_component_Nm": bending, "wall_time_s": h.seconds,
-                 "realtime_factor": (h.t[-1] / h.seconds) if h.t.size and h.seconds > 0 else None, **info}
+                 "realtime_factor": (h.t[-1] / h.seconds) if h.t.size and h.seconds > 0 else None,
+                 "scheme": h.extra.get("scheme", "cvodes" if kind == "nonlinear" else "first-order hold"),
+                 "rhs": h.extra.get("rhs"), **info}
         self.results["time_runs"].append(entry)
         self.results["figures"].append(png.name)
         if not h.complete:
