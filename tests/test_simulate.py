@@ -140,10 +140,11 @@ def goland(root):
     return build_model(load_aircraft(root / "aircraft" / "goland_wing.toml"), "jones")
 
 
-@pytest.mark.parametrize("V", [120.0, 142.0])
-def test_growth_rate_matches_the_eigenvalue(goland, V):
+@pytest.mark.parametrize("V,scheme", [(120.0, "cvodes"), (142.0, "cvodes"), (142.0, "etd2")])
+def test_growth_rate_matches_the_eigenvalue(goland, V, scheme):
     """Clamped Goland wing (CW:wing) with Jones lag states: below the flutter speed (137.6 m/s) a disturbance
-    decays, above it the envelope grows at the real part of the unstable eigenvalue."""
+    decays, above it the envelope grows at the real part of the unstable eigenvalue (CVODES, and the ETD march
+    with the clamped states held)."""
     eq = clamped_equilibrium(goland, Condition(V, 1.225, g=0.0))
     view = view_states(goland, "CW:wing")
     free = np.concatenate([view, goland.layout.groups["R"]])
@@ -152,7 +153,15 @@ def test_growth_rate_matches_the_eigenvalue(goland, V):
     lead = lam[np.argmax(lam.real)]
     x0 = eq.x.copy()
     x0[goland.layout.component_qd["wing"][0]] = 1e-3  # tap the first bending coordinate (stays linear)
-    h = NonlinearSimulator(goland, eq.p, eq.u, rtol=1e-9, atol=1e-11, free=free).run(x0, 4.0, 0.001)
+    sim = NonlinearSimulator(goland, eq.p, eq.u, rtol=1e-9, atol=1e-11, free=free)
+    if scheme == "cvodes":
+        h = sim.run(x0, 4.0, 0.001)
+    else:
+        lin = linearize(goland, eq.x, eq.u, eq.w, eq.p)
+        Af = LinearSimulator(lin, 0.001, free=free, discretize=False).A
+        h = sim.run_etd(x0, Af, 4.0, 0.001, step=0.005, lin=lin)
+        held = np.setdiff1d(np.arange(goland.n_x), free)
+        assert np.all(h.x[:, held] == h.x[0, held])  # the clamped states do not move
     assert h.complete
     tw = h.output("wing.tip_twist")
     if V < 137.0:
