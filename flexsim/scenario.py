@@ -162,7 +162,7 @@ class Step(_Strict):
     integrator: Literal["etd2", "cvodes"] = "etd2"
     compiled: bool = False  # etd2: the model's right-hand side and outputs as machine code (compiled once, cached)
     step: float | None = Field(default=None, gt=0)
-    overrides: dict[str, float | list[float] | bool] = {}
+    overrides: dict[str, bool | int | float | list[float]] = {}
     aircraft: str | None = None  # this step's aircraft file (relative to the scenario), instead of the scenario's
     configuration: str = ""
     normalize_by: str | None = None

@@ -178,3 +178,31 @@ def test_clamped_wing_bending_frequencies_match_a_beam_finite_element_model(root
     assert ours[0] == pytest.approx(fe[0], rel=0.002)
     assert ours[1] == pytest.approx(fe[1], rel=0.012)
     assert np.all(ours[:2] >= fe * (1 - 1e-6))  # Rayleigh-Ritz: upper bounds
+
+
+def test_rigid_centre_section_is_the_limit_of_a_stiff_one(root, tmp_path):
+    """Infinite stiffness gives the rigid aircraft: the centre section as rigid lifting surfaces (no elastic
+    coordinates, the shipped file) and as short beams of EI = GJ = 1e6 N m^2 (clamped frequencies 614 and
+    2690 Hz) flutter at the same speed and frequency (US, case a: 42.2714 and 42.2717 m/s). With quasi-steady
+    strips the stiff beams get a spurious root at about 14,000 rad/s (k ~ 270), unstable from the lowest
+    speed; the rigid surfaces have none, and QS flutter (wing bending, 51.1 m/s) is the same for both."""
+    text = (root / "scenarios" / "flying_wing_engines.toml").read_text()
+    text = text[:text.index('[[step]]\nkind = "flutter"\nlabel = "case b"')]  # case a only
+    text = text.replace('aircraft = "../aircraft/flying_wing.toml"',
+                        f'aircraft = "{(root / "aircraft" / "flying_wing.toml").as_posix()}"')
+    stiff = {f"component.centre_{s}.{k}": 1 for s in ("right", "left") for k in ("n_flap", "n_torsion")}
+    text += ('\n[[step]]\nkind = "flutter"\nlabel = "stiff centre"\ncase = "UA:sym"\naero = ["US", "QS"]\n'
+             'methods = ["p"]\ndensity = 1.225\nthrust_limits = false\nspeeds = {min = 25.0, max = 130.0, n = 15}\n'
+             'overrides = {' + ", ".join(f'"{k}" = {v}' for k, v in stiff.items()) + '}\n')
+    text = text.replace('label = "case a"\nconfiguration = "eta=0,0.5"\ncase = "UA:sym"\naero = ["US"]',
+                        'label = "case a"\nconfiguration = "eta=0,0.5"\ncase = "UA:sym"\naero = ["US", "QS"]')
+    (tmp_path / "s.toml").write_text(text)
+    res = run_scenario(tmp_path / "s.toml", tmp_path / "out", workers=1)
+    e = {(f["step"], f["aero"]): f for f in res["flutter"]}
+    rigid, beams = e[("case a", "US")], e[("stiff centre", "US")]
+    assert rigid["speed_m_s"] == pytest.approx(beams["speed_m_s"], rel=1e-4)
+    assert rigid["frequency_rad_s"] == pytest.approx(beams["frequency_rad_s"], rel=1e-4)
+    assert "unstable already" in e[("stiff centre", "QS")]["note"]  # the spurious stiff-beam root
+    qs = e[("case a", "QS")]
+    assert "unstable already" not in qs["note"] and qs["mode"] == "wing sym bending 1", qs
+    assert qs["speed_m_s"] == pytest.approx(e[("stiff centre", "QS")]["speed_m_s"], rel=1e-4)

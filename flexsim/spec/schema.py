@@ -186,8 +186,9 @@ class ComponentFile(_Table):
                     setattr(self, key, want)
                 elif getattr(self, key) != want:
                     raise Invalid((key,), f"must be {want} when shapes = 'rigid' (got {getattr(self, key)})")
-        if self.n_flap + self.n_chord + self.n_torsion < 1:
-            raise Invalid(("n_flap + n_chord + n_torsion",), "must be >= 1 (got 0)")
+        if self.n_flap + self.n_chord + self.n_torsion < 1 and self.n_strips < 1:
+            raise Invalid(("n_flap + n_chord + n_torsion",), "must be >= 1 (got 0); a component without elastic "
+                                                             "coordinates is a rigid lifting surface and needs strips")
         for motion, first in (("flap", 2), ("chord", 2), ("torsion", 1)):
             polys = getattr(self, f"{motion}_polynomials")
             if polys is None:

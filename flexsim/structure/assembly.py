@@ -224,7 +224,7 @@ def build_component(c: Component, spec: AircraftSpec, n_quad: int = 64) -> Compo
     mp = concat_mass_points(parts)
     K = _stiffness(c, n_quad)
     M = mass_matrix(mp)
-    w2 = sla.eigh(K, M, eigvals_only=True)
+    w2 = sla.eigh(K, M, eigvals_only=True) if K.size else np.array([np.inf])  # a rigid lifting surface: no DOF
     omega1 = float(np.sqrt(max(w2[0], 0.0)))
     D = (2.0 * c.damping_ratio / omega1) * K if c.damping_ratio > 0 and omega1 > 0 else np.zeros_like(K)
     return ComponentStructure(c, frame, up_sign, np.asarray(c.root, float), dof_names(c), mp, K, D, M, omega1)
