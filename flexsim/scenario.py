@@ -407,23 +407,29 @@ class Runner:
         if step.at_speeds:
             self._stability(step, spec)
 
+    def _equilibria(self, step: Step, model: Model, aero: str, eq_of, missing: str):
+        """(V, equilibrium) at each of the step's speeds: free-flight trims recorded, failures (no equilibrium:
+        ``missing`` says what is then not computed) listed and skipped."""
+        for V in self.speeds_of(step):
+            try:
+                eq = eq_of(model, V)
+            except AnalysisError as e:
+                self.failures.append(f"{step.label}: {e}")
+                continue
+            if hasattr(eq, "unknowns"):
+                self._record_trim(step, eq, aero, V)
+            if not eq.converged:
+                self.failures.append(f"{step.label}: no equilibrium at {V:.6g} m/s ({aero}), {missing}")
+                continue
+            yield V, eq
+
     def _stability(self, step: Step, spec: AircraftSpec) -> None:
         view = _view(step)
         eq_of, rho = self.conditions(spec, step)
         for aero in step.aero:
             model = self.model(spec, aero, step)
             first = len(self.results["stability"])
-            for V in self.speeds_of(step):
-                try:
-                    eq = eq_of(model, V)
-                except AnalysisError as e:
-                    self.failures.append(f"{step.label}: {e}")
-                    continue
-                if hasattr(eq, "unknowns"):
-                    self._record_trim(step, eq, aero, V)
-                if not eq.converged:
-                    self.failures.append(f"{step.label}: no equilibrium at {V:.6g} m/s ({aero}), no eigenvalues")
-                    continue
+            for V, eq in self._equilibria(step, model, aero, eq_of, "no eigenvalues"):
                 A, idx, basis = state_matrix(linearize(model, eq.x, eq.u, eq.w, eq.p), view)
                 e = eigen(A, idx, model.mirror, basis)
                 names = name_modes(model, e, eq.x, model.mirror)
@@ -452,18 +458,7 @@ class Runner:
         eq_of, rho = self.conditions(spec, step)
         for aero in step.aero:
             model = self.model(spec, aero, step)
-            first = len(self.results["stability"])
-            for V in self.speeds_of(step):
-                try:
-                    eq = eq_of(model, V)
-                except AnalysisError as e:
-                    self.failures.append(f"{step.label}: {e}")
-                    continue
-                if hasattr(eq, "unknowns"):
-                    self._record_trim(step, eq, aero, V)
-                if not eq.converged:
-                    self.failures.append(f"{step.label}: no equilibrium at {V:.6g} m/s ({aero}), no modes")
-                    continue
+            for V, eq in self._equilibria(step, model, aero, eq_of, "no modes"):
                 p0 = eq.p.copy()
                 p0[0] = 0.0
                 systems = []

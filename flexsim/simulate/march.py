@@ -148,11 +148,6 @@ class NonlinearSimulator:
         wind_O = ca.vertcat(*wind_at(self.disturbances, R[0], R[1], R[2])) if self.disturbances else ca.DM.zeros(3)
         return {"t": t, "x": x, "xdot": xdot, "out": ca.Function("out", [t, x], [y, u_expr, wind_O])}
 
-    @property
-    def rhs(self) -> ca.Function:
-        sym = self._symbolic
-        return ca.Function("rhs", [sym["t"], sym["x"]], [sym["xdot"]])
-
     def controls_at(self, t: np.ndarray) -> np.ndarray:
         """u(t) at the times t: (n_t, n_controls)."""
         t = np.atleast_1d(np.asarray(t, float))
@@ -165,7 +160,10 @@ class NonlinearSimulator:
         n_s = model.n_strips
         if not (self.disturbances and n_s):
             return np.zeros((X.shape[0], 3 * n_s))
-        P = np.asarray(strip_positions(model).map(X.shape[0])(X.T)).reshape(3, n_s, X.shape[0], order="F")
+        if X.shape[0] == 1:  # the march's right-hand side: one state, through the cached dense evaluator
+            P = dense_strip_positions(model)(X[0])[0][:, :, None]
+        else:
+            P = np.asarray(strip_positions(model).map(X.shape[0])(X.T)).reshape(3, n_s, X.shape[0], order="F")
         comps = wind_at(self.disturbances, P[0], P[1], P[2])  # each (n_s, n_t)
         W = np.stack([np.broadcast_to(c, (n_s, X.shape[0])) for c in comps], axis=0)  # (3, n_s, n_t)
         return W.transpose(2, 1, 0).reshape(X.shape[0], 3 * n_s)
@@ -455,6 +453,16 @@ def strip_positions(model: Model) -> ca.Function:
     return cache["f"]
 
 
+def dense_strip_positions(model: Model):
+    """strip_positions as a cached dense evaluator (one state per call)."""
+    from ..model.evaluate import DenseFunction
+
+    cache = _model_cache(model, "_strip_positions")
+    if "dense" not in cache:
+        cache["dense"] = DenseFunction(strip_positions(model))
+    return cache["dense"]
+
+
 class ParametricRhs:
     """F(t, x) of a simulator as numpy: u(t) and the wind at every strip's inertial position in numpy, then
     the parametric right-hand side (explicit rows, dynamic block E_dd, rhs_d; CasADi buffer API, compiled
@@ -470,22 +478,13 @@ class ParametricRhs:
         cache = _model_cache(model, "_dense_rhs")  # evaluators (and libraries) shared by a gust family
         if key not in cache:
             cache[key] = DenseFunction(compiled(f) if compile else f)
-        if "pos" not in cache:
-            cache["pos"] = DenseFunction(strip_positions(model))
-        self.sim, self.f, self.pos = sim, cache[key], cache["pos"]
-        self.n_s = model.n_strips
+        self.sim, self.f = sim, cache[key]
         self.u_const = sim.controls_at(0.0)[0] if not sim.inputs.inputs else None
-        self._w = np.zeros((self.n_s, 3))  # strip winds, strip-major
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
         sim = self.sim
         u = self.u_const if self.u_const is not None else sim.controls_at(t)[0]
-        w = self._w
-        if sim.disturbances and self.n_s:
-            P = self.pos(x)[0]
-            for k, c in enumerate(wind_at(sim.disturbances, P[0], P[1], P[2])):
-                w[:, k] = c
-        out, Edd, rhs = self.f(x, u, w.ravel(), sim.p)
+        out, Edd, rhs = self.f(x, u, sim.strip_winds(x[None, :])[0], sim.p)
         out = out.ravel()
         if self.dyn.size:
             _, _, sol, info = dgesv(Edd, rhs.ravel(), overwrite_a=True, overwrite_b=True)
