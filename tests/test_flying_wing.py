@@ -22,6 +22,8 @@ import scipy.linalg as sla
 
 from flexsim.scenario import run_scenario
 
+pytestmark = pytest.mark.reference  # a whole reference study: the second CI stage (README, "Run the test suite")
+
 PAPER = {"eta=0,0.5": (40.8, 9.560), "eta=0.6,0.9": (88.0, 47.12)}
 L_WING = 10.09536  # m, wing beam length: s = eta * L
 

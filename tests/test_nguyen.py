@@ -8,6 +8,8 @@ from flexsim.model.build import build_model
 from flexsim.scenario import run_scenario
 from flexsim.spec import load_aircraft
 
+pytestmark = pytest.mark.reference  # a whole reference study: the second CI stage (README, "Run the test suite")
+
 
 @pytest.fixture(scope="module")
 def res(root, tmp_path_factory):

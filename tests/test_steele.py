@@ -7,6 +7,8 @@ import pytest
 
 from flexsim.scenario import run_scenario
 
+pytestmark = pytest.mark.reference  # a whole reference study: the second CI stage (README, "Run the test suite")
+
 PAPER = {  # configuration label -> (aero, V_F/V_DC)
     "clean x=0.35": {"QS": 0.949, "US": 0.96},
     "clean x=0.30": {"QS": 1.003, "US": 1.033},

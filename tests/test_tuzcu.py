@@ -10,6 +10,8 @@ import pytest
 
 from flexsim.scenario import run_scenario
 
+pytestmark = pytest.mark.reference  # a whole reference study: the second CI stage (README, "Run the test suite")
+
 ALTITUDES = (0.0, 1524.0, 3048.0, 4572.0)
 
 
