@@ -82,12 +82,23 @@ def markdown(results: dict) -> str:
         rows = [[e["label"], e["case"], e["aero"], e["method"], e.get("aero_model"), e.get("altitude_m"),
                  e["speed_m_s"]] + [f(e) for _, f in cols] + [(e.get("note") or "")[:120]] for e in entries]
         md += _table(head, rows)
-    if results.get("references"):
-        md += ["## Paper vs flexsim", ""]
+    refs = results.get("references") or []
+    calibrated = [r for r in refs if r.get("role") == "calibrated"]
+    predicted = [r for r in refs if r.get("role", "predicted") != "calibrated"]
+    if calibrated:
+        md += ["## Paper vs flexsim: calibration (the aircraft file was set to meet these; not checks)", ""]
+        md += _table(["result", "flexsim label", "quantity", "paper", "flexsim", "difference (%)", "set to meet it",
+                      "source", "note"],
+                     [[r["result"], r["label"], f"{r['quantity']} ({r['unit']})" if r["unit"] else r["quantity"],
+                       r["paper"] if r["paper"] is not None else "none", r["flexsim"], r["difference_pct"],
+                       r["calibrated_by"], r["source"], r["note"]] for r in calibrated])
+    if predicted:
+        md += ["## Paper vs flexsim: predictions (nothing tuned to these)" if calibrated else "## Paper vs flexsim",
+               ""]
         md += _table(["result", "flexsim label", "quantity", "paper", "flexsim", "difference (%)", "source", "note"],
                      [[r["result"], r["label"], f"{r['quantity']} ({r['unit']})" if r["unit"] else r["quantity"],
                        r["paper"] if r["paper"] is not None else "none", r["flexsim"], r["difference_pct"],
-                       r["source"], r["note"]] for r in results["references"]])
+                       r["source"], r["note"]] for r in predicted])
     if results.get("trends"):
         md += ["## The paper's trends", ""]
         md += _table(["statement", "speeds in the claimed order (m/s)", "holds", "source", "note"],

@@ -6,7 +6,7 @@ from __future__ import annotations
 
 from typing import Literal
 
-from pydantic import BaseModel, ConfigDict, Field
+from pydantic import BaseModel, ConfigDict, Field, model_validator
 
 QUANTITIES = {  # reference field -> how to read it from a flutter or divergence entry
     "speed": lambda e: e.get("speed_m_s"),
@@ -80,6 +80,18 @@ class Reference(Selector):
     damping_ratio: float | None = None
     real_part: float | None = None  # 1/s, for an aperiodic mode
     none: bool = False  # the paper finds no flutter (divergence) here
+    # "calibrated": the aircraft file was set so that flexsim meets this number (an input, not a check);
+    # "predicted": nothing was tuned to it. ``calibrated_by`` names what was set (e.g. "wing torsion GJ").
+    role: Literal["predicted", "calibrated"] = "predicted"
+    calibrated_by: str = ""
+
+    @model_validator(mode="after")
+    def _calibration_says_what(self):
+        if self.role == "calibrated" and not self.calibrated_by.strip():
+            raise ValueError("a calibrated reference says what was set to meet it (calibrated_by)")
+        if self.role == "predicted" and self.calibrated_by:
+            raise ValueError("calibrated_by is for role = \"calibrated\"")
+        return self
 
 
 class Trend(BaseModel):
@@ -94,7 +106,7 @@ def compare(results: dict, references: list[Reference], trends: list[Trend]) -> 
     rows = []
     for ref in references:
         entry, why = ref.pick(results)
-        base = {"result": ref.describe(), "source": ref.source,
+        base = {"result": ref.describe(), "source": ref.source, "role": ref.role, "calibrated_by": ref.calibrated_by,
                 "label": entry.get("label", ref.mode) if entry else None}
         if ref.none:
             found = entry is not None and entry.get("speed_m_s") is not None
