@@ -27,6 +27,8 @@ from pathlib import Path
 
 import casadi as ca
 
+from ..processes import alive
+
 FLAGS = ("-O1", "-fPIC", "-shared")
 ENV = "FLEXSIM_COMPILE"  # "0" (or "false", "no", "off"): "auto" never compiles
 STALE_LOCK_S = 3600.0  # a lock older than this (or whose process is gone) is taken over
@@ -94,15 +96,7 @@ def _lock_alive(lock: Path) -> bool:
         age = time.time() - lock.stat().st_mtime
     except (OSError, ValueError, IndexError):
         return False
-    if age > STALE_LOCK_S:
-        return False
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
+    return age <= STALE_LOCK_S and alive(pid)
 
 
 def failed_reason(lib: Path) -> str | None:

@@ -10,6 +10,8 @@ from pathlib import Path
 
 from ..errors import OutputError
 
+from ..processes import alive
+
 LOCK = ".flexsim-run.lock"
 
 
@@ -35,16 +37,6 @@ def check_folder(out: Path) -> None:
         raise OutputError(f"{out}: cannot write in the output folder ({e.strerror or e})") from None
 
 
-def _alive(pid: int) -> bool:
-    try:
-        os.kill(pid, 0)
-    except ProcessLookupError:
-        return False
-    except PermissionError:
-        return True
-    return True
-
-
 class OutputFolder:
     """``with OutputFolder(out):`` checks the folder and holds its lock file (pid and host) for the run; a folder
     locked by a live run is refused (OutputError), a stale lock (its process gone) is taken over."""
@@ -65,7 +57,7 @@ class OutputFolder:
                     pid = int(pid_text)
                 except (OSError, ValueError):
                     pid, lock_host = -1, host
-                if pid > 0 and lock_host.strip() == host and _alive(pid) and pid != os.getpid():
+                if pid > 0 and lock_host.strip() == host and alive(pid) and pid != os.getpid():
                     raise OutputError(f"{self.out}: the output folder is in use by another run (pid {pid}); wait for "
                                       f"it or choose another folder (a stale lock is {self.lock})") from None
                 self.lock.unlink(missing_ok=True)

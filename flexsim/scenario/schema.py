@@ -268,31 +268,12 @@ class TrimStep(StepBase, AeroKeys, TrimKeys, NeedsSpeeds):
     kind: Literal["trim"]
 
 
-class TimeStep(StepBase, AeroKeys, TrimKeys, ViewKeys, NeedsSpeeds):
-    """Time runs from a trim (or a clamped equilibrium) through gusts, turbulence and control inputs."""
+class MarchKeys(_Strict):
+    """Keys of the steps that march the model in time (`time`, `loads`); the steps set `t_end` and `dt`."""
 
-    kind: Literal["time"]
-    t_end: float = Field(default=10.0, gt=0, le=3600, description="time runs: duration (s)")
-    dt: float = Field(default=0.01, ge=1e-5, le=10, description="time runs: output interval (s)")
-    models: list[Literal["nonlinear", "linear"]] = Field(
-        default=["nonlinear"], min_length=1, description="`nonlinear` and/or `linear` (the perturbation model of the "
-        "same trim)")
-    gust: GustTable | None = Field(default=None, description="`{H = [m, ...], direction = \"vertical\" or "
-                                   "\"lateral\", amplitude = m/s TAS}` or sized per CS 25.341 with `fg` or `z_mo`, "
-                                   "`mlw_mtow`, `mzfw_mtow`; `start_distance` (m ahead of the nose, 20); one run per H")
-    turbulence: TurbulenceTable | None = Field(default=None, description="`{intensity = \"light\"/\"moderate\"/"
-                                               "\"severe\", seed = int, dx = 1.0}` Dryden (MIL-F-8785C) frozen field")
-    inputs: Annotated[list[InputTable], Field(max_length=100)] = Field(
-        default=[], description="`[{control, shape = \"step\"/\"doublet\"/\"3211\"/\"table\", amplitude (deg; "
-        "throttle: fraction), start, duration, times, values}]` added to the trim")
     limits: LimitsTable = Field(default=LimitsTable(), description="`{load_factor, tip_fraction}`: a run (nonlinear or "
                                 "linear) stops, marked incomplete, at a modal deflection beyond `tip_fraction` of a "
                                 "component's length or at a non-finite state")
-    geometry_rate: float = Field(default=50.0, gt=0, le=1000, description="frames per second of the 3-D geometry "
-                                 "in the recording (scalars at every sample)")
-    rtol: float = Field(default=1e-6, gt=0, lt=1e-2, description="cvodes: relative tolerance")
-    integrator: Literal["etd2", "cvodes"] = Field(default="etd2", description="nonlinear scheme: `etd2` "
-                                                  "(exponential, exact linear part) or `cvodes` (adaptive BDF, `rtol`)")
     compiled: bool | Literal["auto"] = Field(
         default="auto", description="etd2: the model's right-hand side and outputs as machine code, compiled with "
         "the system C compiler once per model and cached in `$FLEXSIM_CACHE` or `~/.cache/flexsim` (15-20 s and "
@@ -313,6 +294,31 @@ class TimeStep(StepBase, AeroKeys, TrimKeys, ViewKeys, NeedsSpeeds):
         if self.step is not None and self.step < self.dt:
             raise ValueError(f"step ({self.step:g} s) must be at least dt ({self.dt:g} s)")
         return self
+
+
+class TimeStep(StepBase, AeroKeys, TrimKeys, ViewKeys, NeedsSpeeds, MarchKeys):
+    """Time runs from a trim (or a clamped equilibrium) through gusts, turbulence and control inputs."""
+
+    kind: Literal["time"]
+    t_end: float = Field(default=10.0, gt=0, le=3600, description="time runs: duration (s)")
+    dt: float = Field(default=0.01, ge=1e-5, le=10, description="time runs: output interval (s)")
+    models: list[Literal["nonlinear", "linear"]] = Field(
+        default=["nonlinear"], min_length=1, description="`nonlinear` and/or `linear` (the perturbation model of the "
+        "same trim)")
+    gust: GustTable | None = Field(default=None, description="`{H = [m, ...], direction = \"vertical\" or "
+                                   "\"lateral\", amplitude = m/s TAS}` or sized per CS 25.341 with `fg` or `z_mo`, "
+                                   "`mlw_mtow`, `mzfw_mtow`; `start_distance` (m ahead of the nose, 20); one run per H")
+    turbulence: TurbulenceTable | None = Field(default=None, description="`{intensity = \"light\"/\"moderate\"/"
+                                               "\"severe\", seed = int, dx = 1.0}` Dryden (MIL-F-8785C) frozen field")
+    inputs: Annotated[list[InputTable], Field(max_length=100)] = Field(
+        default=[], description="`[{control, shape = \"step\"/\"doublet\"/\"3211\"/\"table\", amplitude (deg; "
+        "throttle: fraction), start, duration, times, values}]` added to the trim")
+    geometry_rate: float = Field(default=50.0, gt=0, le=1000, description="frames per second of the 3-D geometry "
+                                 "in the recording (scalars at every sample)")
+    rtol: float = Field(default=1e-6, gt=0, lt=1e-2, description="cvodes: relative tolerance")
+    integrator: Literal["etd2", "cvodes"] = Field(default="etd2", description="nonlinear scheme: `etd2` "
+                                                  "(exponential, exact linear part) or `cvodes` (adaptive BDF, `rtol`)")
+
 
 
 class LinearizeStep(StepBase, AeroKeys, TrimKeys, NeedsSpeeds):
@@ -376,7 +382,7 @@ class MassCaseTable(_Strict):
         max_length=MAX_LIST)]], Field(max_length=200)] = {}
 
 
-class LoadsStep(StepBase, AeroKeys, TrimKeys, ViewKeys, NeedsSpeeds):
+class LoadsStep(StepBase, AeroKeys, TrimKeys, ViewKeys, NeedsSpeeds, MarchKeys):
     """Loads envelope: a 1-cos gust family (CS 25.341) over speeds x altitudes x mass cases x gradients, the max
     and min of every load and the case that sets each."""
 
@@ -398,28 +404,9 @@ class LoadsStep(StepBase, AeroKeys, TrimKeys, ViewKeys, NeedsSpeeds):
         "same trim)")
     t_end: float = Field(default=3.0, gt=0, le=3600, description="time runs: duration (s)")
     dt: float = Field(default=0.005, ge=1e-5, le=10, description="time runs: output interval (s)")
-    limits: LimitsTable = Field(default=LimitsTable(), description="`{load_factor, tip_fraction}`: a run (nonlinear or "
-                                "linear) stops, marked incomplete, at a modal deflection beyond `tip_fraction` of a "
-                                "component's length or at a non-finite state")
-    compiled: bool | Literal["auto"] = Field(
-        default="auto", description="etd2: the model's right-hand side and outputs as machine code, compiled with "
-        "the system C compiler once per model and cached in `$FLEXSIM_CACHE` or `~/.cache/flexsim` (15-20 s and "
-        "0.8 GB of compiler memory for the business jet); `\"auto\"`: the cached library if there is one, else "
-        "compiled in a background process while the run goes on in CasADi's virtual machine (later runs use it; "
-        "`FLEXSIM_COMPILE=0` switches this off), `true`: compile now and wait, `false`: the virtual machine. The "
-        "run's `rhs` says which ran")
-    step: float | None = Field(default=None, gt=0, le=10, description="etd2: internal step (s), at least dt; "
-                               "default 20 ms, shortened to resolve the inputs")
 
     @model_validator(mode="after")
     def _loads(self):
-        n = self.t_end / self.dt
-        if n > MAX_SAMPLES:
-            raise ValueError(f"t_end / dt = {n:.4g} output samples, more than the {MAX_SAMPLES} allowed")
-        if self.dt > self.t_end:
-            raise ValueError(f"dt ({self.dt:g} s) must not exceed t_end ({self.t_end:g} s)")
-        if self.step is not None and self.step < self.dt:
-            raise ValueError(f"step ({self.step:g} s) must be at least dt ({self.dt:g} s)")
         names = [m.name for m in self.mass_cases]
         if len(set(names)) != len(names):
             raise ValueError("mass case names must be unique")
