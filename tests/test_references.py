@@ -22,5 +22,5 @@ def test_roles_are_kept_apart_and_calibration_says_what_was_set():
     with pytest.raises(ValidationError, match="calibrated_by"):
         Reference(step="UA", source="x", speed=1.0, calibrated_by="GJ")
     md = markdown({**RESULTS, "references": rows, "title": "t"})
-    cal_at, pred_at = md.index("calibration (the aircraft file was set"), md.index("predictions (nothing tuned")
+    cal_at, pred_at = md.index("calibration (inputs were set"), md.index("predictions (nothing tuned")
     assert cal_at < md.index("wing torsion stiffness GJ") < pred_at < md.index("paper Table 1")

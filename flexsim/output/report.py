@@ -86,7 +86,7 @@ def markdown(results: dict) -> str:
     calibrated = [r for r in refs if r.get("role") == "calibrated"]
     predicted = [r for r in refs if r.get("role", "predicted") != "calibrated"]
     if calibrated:
-        md += ["## Paper vs flexsim: calibration (the aircraft file was set to meet these; not checks)", ""]
+        md += ["## Paper vs flexsim: calibration (inputs were set to meet these: not checks)", ""]
         md += _table(["result", "flexsim label", "quantity", "paper", "flexsim", "difference (%)", "set to meet it",
                       "source", "note"],
                      [[r["result"], r["label"], f"{r['quantity']} ({r['unit']})" if r["unit"] else r["quantity"],
