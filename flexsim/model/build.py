@@ -183,7 +183,10 @@ def build_model(spec: AircraftSpec, aero: str = "qs", n_peters: int = 6, apparen
         gravity.Q += ca.mtimes(_dm(np.einsum("p,pan->an", ms.m, ms.B)).T, g_b)
 
     # ---------- strip aerodynamics ----------
+    # first the kinematics of every strip (the air velocity relative to its 3/4-chord point), then the wing's wake
+    # at the tails (aero/downwash.py), then the loads
     alpha_qs_list, U_list, b_list, lag_rows, owner, points34, strip_r = [], [], [], [], [], [], []
+    kin = []
     k = 0
     for ci, (cs, sset) in enumerate(zip(st.components, strips)):
         if sset is None:
@@ -191,16 +194,14 @@ def build_model(spec: AircraftSpec, aero: str = "qs", n_peters: int = 6, apparen
         name = cs.component.name
         C = cs.frame
         up0 = cs.up_sign * C[:, 2]
-        lag_idx = layout.component_lag[name]
         for j in range(sset.n):
             owner.append(ci)
             tw = sset.twist[j]
             e2t = np.cos(tw) * C[:, 1] + np.sin(tw) * up0
             upt = np.cos(tw) * up0 - np.sin(tw) * C[:, 1]
-            c, width, bsemi = sset.chord[j], sset.width[j], 0.5 * sset.chord[j]
 
-            def point(frac):
-                delta = -(frac - sset.ea[j]) * c * (C.T @ e2t)
+            def point(frac, name=name, sset=sset, j=j, e2t=e2t, C=C):
+                delta = -(frac - sset.ea[j]) * sset.chord[j] * (C.T @ e2t)
                 bp = st.points(name, [sset.s[j]], delta[None])
                 r = _dm(bp.a[0]) + (ca.mtimes(_dm(bp.B[0]), q) if st.n_q else 0)
                 v = V + ca.cross(w, r) + (ca.mtimes(_dm(bp.B[0]), qd) if st.n_q else 0)
@@ -212,42 +213,68 @@ def build_model(spec: AircraftSpec, aero: str = "qs", n_peters: int = 6, apparen
             phi_b = ca.mtimes(_dm(Rphi), q) if st.n_q else ca.DM.zeros(3)
             e2d = _dm(e2t) + ca.cross(phi_b, _dm(e2t))
             ud = _dm(upt) + ca.cross(phi_b, _dm(upt))
-            nd = ca.cross(e2d, ud)
             wind_b = ca.mtimes(Cbi, wind[3 * k : 3 * k + 3])
-            vrel = v34 - wind_b
-            Ut = ca.dot(vrel, e2d)
-            wn = -ca.dot(vrel, ud)
-            U2 = Ut * Ut + wn * wn
-            # |U| regularized by 1 mm/s so that the model (and its jacobians) stays finite at rest; the angle
-            # by the half-angle form of atan2(wn, Ut), smooth there too
-            Umag = ca.sqrt(U2 + 1e-6)
             delta_in = u[controls.index(sset.control[j])] if sset.control[j] is not None else 0.0
-            aqs = 2 * ca.atan(wn / (Umag + Ut)) + sset.tau[j] * delta_in
-            alpha_qs_list.append(aqs)
-            U_list.append(Umag)
-            b_list.append(bsemi)
-            cl = fc * (sset.cl0[j] + sset.cla[j] * alpha_eff[k])
-            qdyn = 0.5 * rho * U2
-            lift = qdyn * c * cl
-            drag = qdyn * c * (sset.cd0[j] + sset.k_drag[j] * cl * cl)
-            f = (lift * (Ut * ud + wn * e2d) - drag * (Ut * e2d - wn * ud)) / Umag * width
-            rac, _, Bac, _, _ = point(sset.ac[j])
-            loads.force(f, rac, Bac, ci)
-            loads.moment(qdyn * c * c * (sset.cm0[j] + sset.cm_delta[j] * delta_in) * nd * width, Rphi, ci)
-            if apparent_mass:
-                # Theodorsen's non-circulatory loads (NACA Rep. 496): L = pi rho b^2 d/dt(w_mid) at
-                # mid-chord; moment about mid-chord -pi rho b^3 (U Omega / 2 + b Omegadot / 8)
-                rmid, vmid, Bmid, _, _ = point(0.5)
-                vrel_m = vmid - wind_b
-                w_mid = -ca.dot(vrel_m, ud)
-                Om = ca.dot(w + (ca.mtimes(_dm(Rphi), qd) if st.n_q else 0), nd)
-                loads.force(np.pi * rho * bsemi**2 * ca.jtimes(w_mid, x, xdot) * ud * width, rmid, Bmid, ci)
-                m_nc = -np.pi * rho * bsemi**3 * (0.5 * ca.dot(vrel_m, e2d) * Om + bsemi / 8 * ca.jtimes(Om, x, xdot))
-                loads.moment(m_nc * nd * width, Rphi, ci)
-            if lag.n:
-                idx = lag_idx[j * lag.n : (j + 1) * lag.n]
-                lag_rows.append(xdot[idx] - Umag / bsemi * (ca.mtimes(_dm(lag.A), x[idx]) + _dm(lag.B) * aqs))
+            kin.append(dict(ci=ci, name=name, sset=sset, j=j, point=point, Rphi=Rphi, e2d=e2d, ud=ud,
+                            nd=ca.cross(e2d, ud), wind_b=wind_b, vrel=v34 - wind_b, delta_in=delta_in))
             k += 1
+    if spec.downwash.model != "none":
+        from ..aero.downwash import build_wake, gradient_wake
+
+        dw = spec.downwash
+        if dw.model == "gradient":
+            wake = gradient_wake(*_wake_geometry(spec, st, strips), dw.lag, dw.deps_dcl, spec.reference.area)
+        else:
+            wake = build_wake(*_wake_geometry(spec, st, strips), dw.lag, dw.core_radius)
+        gamma = []
+        for kk in wake.sources:  # eq. (1) of aero/downwash.py with the strip's quasi-steady angle of attack
+            e = kin[kk]
+            _, _, Umag_k, aqs_k = _section_flow(e["vrel"], e["e2d"], e["ud"], e["sset"].tau[e["j"]] * e["delta_in"])
+            sset_k, jk = e["sset"], e["j"]
+            gamma.append(0.5 * Umag_k * sset_k.chord[jk] * fc * (sset_k.cl0[jk] + sset_k.cla[jk] * aqs_k))
+        gamma = ca.vertcat(*gamma)
+        gamma_dot = ca.jtimes(gamma, x, xdot) if wake.lag else None
+        speed = ca.sqrt(ca.dot(V, V) + 1e-6)
+        for i, kk in enumerate(wake.receivers):
+            kin[kk]["vrel"] = kin[kk]["vrel"] - ca.mtimes(_dm(wake.G[i]), gamma)  # the wake moves the air there
+            if wake.lag:  # its delay, -H Gamma' / V (eq. 3): kept linear in xdot (below)
+                kin[kk]["v_lag"] = -ca.mtimes(_dm(wake.H[i]), gamma_dot) / speed
+    for k, e in enumerate(kin):
+        ci, name, sset, j, point, Rphi = e["ci"], e["name"], e["sset"], e["j"], e["point"], e["Rphi"]
+        e2d, ud, nd, wind_b, delta_in = e["e2d"], e["ud"], e["nd"], e["wind_b"], e["delta_in"]
+        lag_idx = layout.component_lag[name]
+        c, width, bsemi = sset.chord[j], sset.width[j], 0.5 * sset.chord[j]
+        Ut, wn, Umag, aqs = _section_flow(e["vrel"], e2d, ud, sset.tau[j] * delta_in)
+        U2 = Ut * Ut + wn * wn
+        alpha_qs_list.append(aqs)
+        U_list.append(Umag)
+        b_list.append(bsemi)
+        cl = fc * (sset.cl0[j] + sset.cla[j] * alpha_eff[k])
+        qdyn = 0.5 * rho * U2
+        lift = qdyn * c * cl
+        if "v_lag" in e:
+            # the wake's delay as the increment of the strip's angle it makes, d alpha = (Ut ud + wn e2d) . v_lag /
+            # |U|^2 (linear in xdot, as E(x) xdot - f needs), on the lift only (not in alpha_qs: no lag states,
+            # no lift deficiency, no induced drag on it)
+            lift = lift + qdyn * c * fc * sset.cla[j] * ca.dot(Ut * ud + wn * e2d, e["v_lag"]) / (Umag * Umag)
+        drag = qdyn * c * (sset.cd0[j] + sset.k_drag[j] * cl * cl)
+        f = (lift * (Ut * ud + wn * e2d) - drag * (Ut * e2d - wn * ud)) / Umag * width
+        rac, _, Bac, _, _ = point(sset.ac[j])
+        loads.force(f, rac, Bac, ci)
+        loads.moment(qdyn * c * c * (sset.cm0[j] + sset.cm_delta[j] * delta_in) * nd * width, Rphi, ci)
+        if apparent_mass:
+            # Theodorsen's non-circulatory loads (NACA Rep. 496): L = pi rho b^2 d/dt(w_mid) at
+            # mid-chord; moment about mid-chord -pi rho b^3 (U Omega / 2 + b Omegadot / 8) (the wind, not the wake)
+            rmid, vmid, Bmid, _, _ = point(0.5)
+            vrel_m = vmid - wind_b
+            w_mid = -ca.dot(vrel_m, ud)
+            Om = ca.dot(w + (ca.mtimes(_dm(Rphi), qd) if st.n_q else 0), nd)
+            loads.force(np.pi * rho * bsemi**2 * ca.jtimes(w_mid, x, xdot) * ud * width, rmid, Bmid, ci)
+            m_nc = -np.pi * rho * bsemi**3 * (0.5 * ca.dot(vrel_m, e2d) * Om + bsemi / 8 * ca.jtimes(Om, x, xdot))
+            loads.moment(m_nc * nd * width, Rphi, ci)
+        if lag.n:
+            idx = lag_idx[j * lag.n : (j + 1) * lag.n]
+            lag_rows.append(xdot[idx] - Umag / bsemi * (ca.mtimes(_dm(lag.A), x[idx]) + _dm(lag.B) * aqs))
     alpha_qs = ca.vertcat(*alpha_qs_list) if alpha_qs_list else ca.SX(0, 1)
 
     # ---------- propulsion ----------
@@ -265,6 +292,31 @@ def build_model(spec: AircraftSpec, aero: str = "qs", n_peters: int = 6, apparen
         ci = [c.component.name for c in st.components].index(eng.component)
         direction = axis + ca.cross(ca.mtimes(_dm(bp.R[0]), q), axis) if eng.follows_structure else axis
         thrust_loads.force(thrust * direction, r, bp.B[0], ci)
+
+    # ---------- fuselage slender-body loads (aero/slender_body.py eqs. 2-3) ----------
+    bodies = [(ci, cs) for ci, cs in enumerate(st.components) if cs.component.slender_body is not None]
+    if bodies:
+        from ..aero.slender_body import body_points
+
+        body_wind = ca.sum2(ca.reshape(wind, 3, n_strip)) / n_strip if n_strip else ca.DM.zeros(3)
+        body_wind = ca.mtimes(Cbi, body_wind)
+        for ci, cs in bodies:
+            bp = body_points(cs.component.slender_body)
+            name = cs.component.name
+            e1 = _dm(cs.frame[:, 0])
+            for s_i, w_i, S_i, end in [(s, wt, a, 0) for s, wt, a in zip(bp.s, bp.width, bp.area)] + [
+                    (bp.ends[0], 1.0, bp.end_area[0], -1), (bp.ends[1], 1.0, bp.end_area[1], 1)]:
+                if S_i == 0.0:
+                    continue
+                pts = st.points(name, [s_i], np.zeros((1, 3)))
+                r = _dm(pts.a[0]) + (ca.mtimes(_dm(pts.B[0]), q) if st.n_q else 0)
+                v = V + ca.cross(w, r) + (ca.mtimes(_dm(pts.B[0]), qd) if st.n_q else 0) - body_wind
+                t = e1 + ca.cross(ca.mtimes(_dm(pts.R[0]), q), e1) if st.n_q else e1
+                Us = ca.dot(v, t)
+                if end == 0:
+                    loads.moment(rho * Us * S_i * w_i * ca.cross(v, t), pts.R[0], ci)
+                else:
+                    loads.force(end * rho * Us * S_i * (v - Us * t), r, pts.B[0], ci)
 
     # ---------- body drag ----------
     if spec.body_drag_area > 0:
@@ -310,6 +362,62 @@ def build_model(spec: AircraftSpec, aero: str = "qs", n_peters: int = 6, apparen
 
     model.description = describe(model)
     return model
+
+def _section_flow(vrel, e2d, ud, delta_alpha):
+    """(Ut, wn, |U|, alpha_qs) of a strip from the air velocity relative to its 3/4-chord point: |U| regularized by
+    1 mm/s so that the model (and its jacobians) stays finite at rest; the angle by the half-angle form of
+    atan2(wn, Ut), smooth there too; delta_alpha the control surface's."""
+    Ut = ca.dot(vrel, e2d)
+    wn = -ca.dot(vrel, ud)
+    Umag = ca.sqrt(Ut * Ut + wn * wn + 1e-6)
+    return Ut, wn, Umag, 2 * ca.atan(wn / (Umag + Ut)) + delta_alpha
+
+
+def _wake_geometry(spec: AircraftSpec, st: AircraftStructure, strips):
+    """The horseshoes of the downwash wings' strips (bound on the aerodynamic-centre line between the strip edges,
+    undeformed, body axes; oriented so that a positive circulation lifts along the strip's upper normal) and the
+    3/4-chord points of the tails' strips, with their indices in the model's strip order."""
+    from ..aero.downwash import strip_edges
+    from ..structure.assembly import interpolate_stations
+
+    dw = spec.downwash
+    sources, left, right, receivers, points = [], [], [], [], []
+    k = 0
+    for cs, sset in zip(st.components, strips):
+        if sset is None:
+            continue
+        c, name, C = cs.component, cs.component.name, cs.frame
+        up0 = cs.up_sign * C[:, 2]
+        if name in dw.wings:
+            edges = strip_edges(sset.s, sset.width)
+            # the edge points: on the aerodynamic-centre line, slid along it (e1) into the plane y = const of the
+            # elastic-axis point, so that the two half wings' root legs meet in the plane of symmetry
+            s_body = dw.body_radius / abs(C[1, 0]) if dw.model == "horseshoe" else 0.0  # the wing-body junction
+            inside = (edges > 0) & (edges < s_body)
+            edges = np.where(inside, s_body, edges)  # vorticity shed inside the body leaves at the junction
+            p = interpolate_stations(c, edges)
+            e2t = np.cos(p["twist"])[:, None] * C[:, 1] + np.sin(p["twist"])[:, None] * up0
+            d = -((p["ac"] - p["ea"]) * p["chord"])[:, None] * e2t
+            d = d - np.outer(d[:, 1] / C[1, 0], C[:, 0])
+            a = st.points(name, edges, d @ C).a
+            for j in range(sset.n):
+                A, B = a[j], a[j + 1]
+                upt = np.cos(sset.twist[j]) * up0 - np.sin(sset.twist[j]) * C[:, 1]
+                if np.dot(np.cross([-1.0, 0.0, 0.0], B - A), upt) < 0:
+                    A, B = B, A
+                sources.append(k + j)
+                left.append(A)
+                right.append(B)
+        elif name in dw.tails:
+            for j in range(sset.n):
+                tw = sset.twist[j]
+                e2t = np.cos(tw) * C[:, 1] + np.sin(tw) * up0
+                delta = -(0.75 - sset.ea[j]) * sset.chord[j] * (C.T @ e2t)
+                receivers.append(k + j)
+                points.append(st.points(name, [sset.s[j]], delta[None]).a[0])
+        k += sset.n
+    return np.array(sources), np.array(left), np.array(right), np.array(receivers), np.array(points)
+
 
 def _closure(alpha_qs, x, layout: StateLayout, strips, lag: LagModel):
     """alpha_eff = C z + D alpha_qs for every strip."""

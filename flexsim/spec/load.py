@@ -16,8 +16,8 @@ from pydantic_core import PydanticUndefined
 
 from ..errors import SpecError
 from .schema import AircraftFile, Invalid
-from .types import (AircraftSpec, Component, Compressibility, ControlSurface, Engine, LumpedMass, Reference,
-                    RigidBody, Station)
+from .types import (AircraftSpec, Component, Compressibility, ControlSurface, Downwash, Engine, LumpedMass, Reference,
+                    RigidBody, SlenderBody, Station)
 
 _ARRAYS = ("component", "mass", "engine", "station", "control", "step", "study", "parameters", "inputs",
            "reference", "trend")  # arrays of tables, items named
@@ -313,11 +313,27 @@ def _vec(v: list[float]) -> np.ndarray:
 _POLYS = ("flap_polynomials", "chord_polynomials", "torsion_polynomials")
 
 
+def _slender_body(b) -> SlenderBody | None:
+    if b is None or not b.enabled:
+        return None
+    return SlenderBody(tuple(b.s), tuple(b.radius), b.n_points)
+
+
+def _downwash(f: AircraftFile) -> Downwash:
+    d = f.downwash
+    if d.model == "none" or not d.enabled:
+        return Downwash()
+    parts = f._downwash_parts()
+    return Downwash(d.model, tuple(parts["wings"]), tuple(parts["tails"]), d.lag, d.core_radius, d.body_radius,
+                    d.deps_dcl)
+
+
 def _to_spec(f: AircraftFile, source: Path) -> AircraftSpec:
     components = tuple(
         Component(
-            **_fields(c, ("root", "station", "control") + _POLYS, sweep="sweep_deg", dihedral="dihedral_deg",
-                      incidence="incidence_deg"),
+            **_fields(c, ("root", "station", "control", "slender_body") + _POLYS, sweep="sweep_deg",
+                      dihedral="dihedral_deg", incidence="incidence_deg"),
+            slender_body=_slender_body(c.slender_body),
             **{k: None if getattr(c, k) is None else tuple(tuple(p) for p in getattr(c, k)) for k in _POLYS},
             root=_vec(c.root),
             stations=tuple(Station(**_fields(s, twist="twist_deg")) for s in c.station),
@@ -347,6 +363,7 @@ def _to_spec(f: AircraftFile, source: Path) -> AircraftSpec:
         compressibility=Compressibility(c.model, tuple(c.mach), tuple(c.fc)),
         reference=Reference(**_fields(f.reference)),
         body_drag_area=f.body_drag_area,
+        downwash=_downwash(f),
         source=source,
         description=f.description,
     )

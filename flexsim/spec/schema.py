@@ -169,6 +169,30 @@ class ControlFile(_Table):
         return self
 
 
+class SlenderBodyFile(_Table):
+    """A fuselage's cross-section: equivalent radius r(s) (S = pi r^2) at points s along the component from its root;
+    it gives the body slender-body loads (flexsim/aero/slender_body.py); ``enabled = false`` keeps the table unused
+    (a variant switches the loads off by an override)."""
+
+    enabled: bool = True
+    s: Annotated[list[Annotated[float, Field(ge=0, le=MAX_LENGTH)]], Field(min_length=2, max_length=1000)]
+    radius: Annotated[list[Annotated[float, Field(ge=0, le=100)]], Field(min_length=2, max_length=1000)]
+    n_points: Annotated[int, Field(ge=2, le=MAX_STRIPS)] = 16
+
+    @model_validator(mode="after")
+    def _table(self):
+        if len(self.radius) != len(self.s):
+            raise Invalid(("radius",), f"must have as many values as s, {len(self.s)} (got {len(self.radius)})")
+        if self.s[0] != 0:
+            raise Invalid(("s", 0), f"must be 0: the table starts at the component's root (got {self.s[0]!r})")
+        for i in range(1, len(self.s)):
+            if self.s[i] <= self.s[i - 1]:
+                raise Invalid(("s", i), f"must be > the previous s = {self.s[i - 1]!r} (got {self.s[i]!r})")
+        if not any(self.radius):
+            raise Invalid(("radius",), "must be > 0 somewhere (got 0 everywhere)")
+        return self
+
+
 class ComponentFile(_Table):
     name: Name
     kind: Literal[COMPONENT_KINDS]
@@ -190,6 +214,7 @@ class ComponentFile(_Table):
     torsion_polynomials: list[Annotated[list[Annotated[float, Field(ge=-1e6, le=1e6)]], Field(max_length=20)]] | None = None
     station: Annotated[list[StationFile], Field(min_length=2, max_length=1000)]
     control: Annotated[list[ControlFile], Field(max_length=50)] = []
+    slender_body: SlenderBodyFile | None = None
 
     @property
     def length(self) -> float:
@@ -233,6 +258,11 @@ class ComponentFile(_Table):
             for j, st in enumerate(self.station):
                 if st.cg_offset != 0:
                     raise Invalid(("station", j, "cg_offset"), f"must be 0 on a fuselage (got {st.cg_offset!r})")
+        elif self.slender_body is not None:
+            raise Invalid(("slender_body",), f"is only for a fuselage (got kind = {self.kind!r})")
+        if self.slender_body is not None and self.slender_body.s[-1] > self.length * (1 + 1e-9):
+            raise Invalid(("slender_body", "s", len(self.slender_body.s) - 1),
+                          f"{self.slender_body.s[-1]!r} is beyond the component length {self.length!r}")
 
         if self.length < 1e-3:
             raise Invalid(("station", len(self.station) - 1, "s"), f"must be >= 0.001 m: the component's length "
@@ -337,6 +367,27 @@ class CompressibilityFile(_Table):
         return self
 
 
+class DownwashFile(_Table):
+    """The wing's wake at the tails (flexsim/aero/downwash.py). ``wings`` default to every component of kind 'wing',
+    ``tails`` to every 'htail'; ``lag``: the wake is the wing's at t - dx/V; ``core_radius`` m. With model = 'none'
+    or ``enabled = false`` the other keys are kept but unused (a variant switches the wake off by an override)."""
+
+    model: Literal["none", "horseshoe", "gradient"] = "none"
+    enabled: bool = True
+    wings: Annotated[list[Name], Field(max_length=50)] | None = None
+    tails: Annotated[list[Name], Field(max_length=50)] | None = None
+    lag: bool = True
+    core_radius: Annotated[float, Field(ge=0, le=100)] = 0.0
+    body_radius: Annotated[float, Field(ge=0, le=100)] = 0.0
+    deps_dcl: Annotated[float, Field(ge=0, le=1)] = 0.0
+
+    @model_validator(mode="after")
+    def _gradient(self):
+        if self.model == "gradient" and self.enabled and self.deps_dcl <= 0:
+            raise Invalid(("deps_dcl",), f"must be > 0 with model = 'gradient' (got {self.deps_dcl!r})")
+        return self
+
+
 class ReferenceFile(_Table):
     area: Annotated[float, Field(ge=0, le=1e6)] = 0.0
     span: Annotated[float, Field(ge=0, le=2 * MAX_LENGTH)] = 0.0
@@ -353,6 +404,7 @@ class AircraftFile(_Table):
     mass: Annotated[list[MassFile], Field(max_length=200)] = []
     engine: Annotated[list[EngineFile], Field(max_length=50)] = []
     compressibility: CompressibilityFile = Field(default_factory=CompressibilityFile)
+    downwash: DownwashFile = Field(default_factory=DownwashFile)
 
     @model_validator(mode="after")
     def _references(self):
@@ -382,6 +434,7 @@ class AircraftFile(_Table):
             if c.parent_s > lengths[c.parent]:
                 raise Invalid(("component", i, "parent_s"), f"{c.parent_s!r} is beyond the length "
                                                             f"{lengths[c.parent]!r} of component {c.parent!r}")
+        self._downwash_parts()
         parents = {c.name: c.parent for c in self.component}
         for i, c in enumerate(self.component):
             seen, p = {c.name}, c.parent
@@ -404,6 +457,32 @@ class AircraftFile(_Table):
                     raise Invalid((key, i, "s"), f"{x.s!r} is beyond the length {lengths[x.component]!r} "
                                                  f"of component {x.component!r}")
         return self
+
+
+    def _downwash_parts(self):
+        dw = self.downwash
+        if dw.model == "none" or not dw.enabled:
+            return
+        if dw.model == "gradient" and self.reference.area <= 0:
+            raise Invalid(("reference", "area"), "must be > 0 with the downwash model 'gradient' (C_L,w = L / (q S))")
+        comps = {c.name: c for c in self.component}
+        chosen = {}
+        for key, kinds, default in (("wings", ("wing",), "wing"), ("tails", ("htail", "vtail"), "htail")):
+            names = getattr(dw, key)
+            if names is None:
+                names = [c.name for c in self.component if c.kind == default and c.n_strips > 0]
+                if not names:
+                    raise Invalid(("downwash", key), f"is not given and no component of kind {default!r} has strips")
+            for j, n in enumerate(names):
+                c = comps.get(n)
+                if c is None:
+                    raise Invalid(("downwash", key, j), f"{n!r} is not a component")
+                if c.kind not in kinds:
+                    raise Invalid(("downwash", key, j), f"{n!r} is a {c.kind}, not a {' or '.join(kinds)}")
+                if c.n_strips == 0:
+                    raise Invalid(("downwash", key, j), f"{n!r} has no strips (n_strips = 0)")
+            chosen[key] = names
+        return chosen
 
 
 def _unique(key: str, names: list[str]) -> None:

@@ -64,6 +64,36 @@ class ControlSurface:
 
 
 @dataclass(frozen=True)
+class SlenderBody:
+    """The cross-section areas S(s) = pi r(s)^2 of a fuselage component (r linear between the given points, s along
+    the component from its root) for its slender-body loads (Munk 1924; flexsim/aero/slender_body.py), integrated at
+    ``n_points`` Gauss points."""
+
+    s: tuple[float, ...]  # m
+    radius: tuple[float, ...]  # m, equivalent radius of the cross-section area
+    n_points: int = 16
+
+    def area(self, s) -> np.ndarray:
+        return np.pi * np.interp(s, self.s, self.radius) ** 2
+
+
+@dataclass(frozen=True)
+class Downwash:
+    """The wing's wake at the tails (flexsim/aero/downwash.py): ``model`` 'none' (no wake), 'horseshoe' (every
+    strip of the ``wings`` a horseshoe vortex of its circulation, the velocity it induces at the 3/4-chord points
+    of the ``tails``' strips) or 'gradient' (a uniform downwash angle eps = deps_dcl C_L,w at the tails, C_L,w
+    from the wings' strips); ``lag``: that velocity is the wing's at t - dx/V (first order in dx/V)."""
+
+    model: str = "none"  # none | horseshoe | gradient
+    wings: tuple[str, ...] = ()
+    tails: tuple[str, ...] = ()
+    lag: bool = True
+    core_radius: float = 0.0  # m, vortex core (Scully) smoothing the legs' 1/h near them
+    body_radius: float = 0.0  # m, the wings' trailing vorticity inboard of |y| = body_radius leaves at the junction
+    deps_dcl: float = 0.0  # model 'gradient': d eps / d C_L of the wing (rad per unit C_L)
+
+
+@dataclass(frozen=True)
 class Component:
     """A flexible component: a beam cantilevered to the body axes at ``root``.
 
@@ -93,6 +123,7 @@ class Component:
     torsion_polynomials: tuple[tuple[float, ...], ...] | None = None
     stations: tuple[Station, ...] = ()
     controls: tuple[ControlSurface, ...] = ()
+    slender_body: SlenderBody | None = None  # a fuselage's sections for slender-body loads (aero/slender_body.py)
 
     @property
     def length(self) -> float:
@@ -182,6 +213,7 @@ class AircraftSpec:
     compressibility: Compressibility = Compressibility()
     reference: Reference = Reference()
     body_drag_area: float = 0.0  # m^2, D/q of the parts without strips
+    downwash: Downwash = Downwash()  # the wing's wake at the tails (none by default)
     source: Path | None = None
     description: str = ""
     warnings: tuple[str, ...] = ()  # legal but outside the range of real aircraft (spec/limits.py)

@@ -1,0 +1,130 @@
+"""The wing's wake at the tails and the fuselage's slender-body loads (flexsim/aero/downwash.py, slender_body.py)
+against their independent limits, and the switched-off options against the model without them."""
+
+import numpy as np
+import pytest
+
+from flexsim.aero.downwash import datcom_gradient, horseshoes
+from flexsim.aero.slender_body import volume
+from flexsim.errors import SpecError
+from flexsim.model.build import build_model
+from flexsim.spec import load_aircraft
+
+OFF = {"downwash.enabled": False, "component.fuselage_fore.slender_body.enabled": False,
+       "component.fuselage_aft.slender_body.enabled": False}
+
+
+def test_far_wake_of_an_elliptic_wing():
+    """Far behind an elliptically loaded wing the downwash at the centreline is twice the induced velocity at the
+    wing: eps = 2 C_L / (pi AR) (Prandtl's lifting line)."""
+    b, n = 30.0, 1000
+    ye = np.linspace(-b / 2, b / 2, n + 1)
+    gam = np.sqrt(1 - (2 * 0.5 * (ye[1:] + ye[:-1]) / b) ** 2)  # circulation per unit speed, V = 1
+    z = np.zeros(n)
+    G = horseshoes(np.array([[-1e3 * b, 0.0, 0.0]]), np.column_stack([z, ye[:-1], z]), np.column_stack([z, ye[1:], z]))
+    eps = (G[0] @ gam)[2]  # + z: the air moves down
+    S = 1.0  # any reference area: C_L / AR = (2 sum Gamma dy / S) / (b^2 / S)
+    cl_over_ar = 2 * np.sum(gam * np.diff(ye)) / S / (b * b / S)
+    assert eps == pytest.approx(2 * cl_over_ar / np.pi, rel=1e-3)
+
+
+def test_datcom_gradient_of_the_transport():
+    """DATCOM 4.4.1-a for the transport's wing and tail (the inputs of aircraft/generic_transport.toml's comment);
+    the K factors by hand: K_A = 0.0986, K_lambda = 1.326, K_H = 0.915."""
+    assert datcom_gradient(7.8, 0.24, np.radians(32.0), 21.8, 1.6, 38.05) == pytest.approx(0.322, abs=1e-3)
+
+
+def _loads(spec, x, p):
+    m = build_model(spec, "qs", apparent_mass=False)
+    u = np.zeros(len(m.controls))
+    return np.array(m.functions.loads()(np.zeros(m.layout.n), x, u, np.zeros(m.n_wind), p)).ravel(), m
+
+
+def test_munk_moment_of_the_closed_fuselage(root):
+    """A closed slender body at angle of attack alpha: no lift, a nose-up couple 2 q Vol alpha (Munk)."""
+    path = root / "aircraft" / "generic_transport.toml"
+    closed = {"downwash.enabled": False, "component.fuselage_aft.slender_body.radius": [1.88, 1.88, 1.35, 0.7, 0.0]}
+    with_body = load_aircraft(path, closed)
+    without = load_aircraft(path, OFF)
+    alpha, U, rho = np.radians(0.5), 240.0, 0.46
+    m = build_model(with_body, "qs", apparent_mass=False)
+    x = np.zeros(m.layout.n)
+    x[m.layout.groups["V"]] = [U * np.cos(alpha), 0.0, U * np.sin(alpha)]
+    p = [rho, 1.0, 9.81]
+    a, _ = _loads(with_body, x, p)
+    b, _ = _loads(without, x, p)
+    d = a - b
+    vol = sum(volume(c.slender_body) for c in with_body.components if c.slender_body is not None)
+    assert vol == pytest.approx(418.0, rel=0.02)  # the 757-class fuselage's volume
+    q = 0.5 * rho * U * U
+    assert np.abs(d[0:3]).max() < 1e-9 * q * vol  # no force from a closed body
+    assert d[4] == pytest.approx(2 * q * vol * np.sin(alpha) * np.cos(alpha), rel=1e-9)  # M_y nose up
+    assert abs(d[3]) < 1e-9 * q * vol and abs(d[5]) < 1e-9 * q * vol
+
+
+def test_switched_off_parts_are_the_model_without_them(root):
+    """enabled = false on every part gives the residual of the aircraft file without the tables."""
+    path = root / "aircraft" / "generic_transport.toml"
+    spec = load_aircraft(path, OFF)
+    assert spec.downwash.model == "none" and all(c.slender_body is None for c in spec.components)
+    rng = np.random.default_rng(1)
+    m = build_model(spec, "qs")
+    x = 1e-2 * rng.standard_normal(m.layout.n)
+    x[m.layout.groups["V"]] = [240.0, 1.0, 5.0]
+    u = 1e-2 * rng.standard_normal(len(m.controls))
+    w = rng.standard_normal(m.n_wind)
+    on = build_model(load_aircraft(path), "qs")
+    E0, f0 = (np.array(v) for v in m.functions.dae()(x, u, w, [0.46, 1.6, 9.81]))
+    E1, f1 = (np.array(v) for v in on.functions.dae()(x, u, w, [0.46, 1.6, 9.81]))
+    assert not np.allclose(f0, f1)  # the parts act when on
+
+
+def test_gradient_downwash_at_the_tail(root):
+    """model = 'gradient': the tailplane strips' angle of attack falls by d eps/d alpha = (d eps/d C_L) C_L,alpha,w
+    of the angle of attack; the wing's own strips see none of it."""
+    import casadi as ca
+
+    spec = load_aircraft(root / "aircraft" / "generic_transport.toml")
+    m = build_model(spec, "qs")
+    s = m.functions._sym
+    f = ca.Function("a", [s["x"], s["u"], s["w"], s["p"]], [s["alpha_qs"]])
+    x = np.zeros(m.layout.n)
+
+    def alphas(alpha):
+        x[m.layout.groups["V"]] = [242.5 * np.cos(alpha), 0.0, 242.5 * np.sin(alpha)]
+        return np.array(f(x, np.zeros(len(m.controls)), np.zeros(m.n_wind), [0.458, 1.6667, 9.81])).ravel()
+
+    da = (alphas(1e-4) - alphas(-1e-4)) / 2e-4
+    names = [c.component.name for c in m.structure.components]
+    tail = np.array([names[o] == "htail_right" for o in m.strip_owner])
+    wing = np.array([names[o] == "wing_right" for o in m.strip_owner])
+    clean = da[wing][0]  # d alpha_n / d alpha of a strip without wake (1 / cos sweep, dihedral aside)
+    deps = 1 - da[tail] / clean
+    assert np.ptp(deps) < 1e-9
+    assert deps[0] == pytest.approx(0.45, abs=0.01)  # 0.0756 x the strips' wing slope 5.97/rad at M 0.8
+
+
+@pytest.mark.parametrize("table, message", [
+    ('[downwash]\nmodel = "gradient"\n', "deps_dcl must be > 0"),
+    ('[downwash]\nmodel = "horseshoe"\ntails = ["wing_right"]\n', "is a wing, not a htail or vtail"),
+    ('[downwash]\nmodel = "horseshoe"\nwings = ["nothing"]\n', "'nothing' is not a component"),
+])
+def test_downwash_table_errors_name_file_and_field(root, tmp_path, table, message):
+    text = (root / "aircraft" / "generic_transport.toml").read_text()
+    i = text.index("[downwash]")
+    j = text.index("\n[", i + 1)
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text[:i] + table + text[j:])
+    with pytest.raises(SpecError) as e:
+        load_aircraft(bad)
+    assert str(bad) in str(e.value) and "downwash" in str(e.value) and message in str(e.value)
+
+
+def test_slender_body_only_on_a_fuselage(root, tmp_path):
+    text = (root / "aircraft" / "generic_transport.toml").read_text()
+    text = text.replace('name = "fin"\nkind = "vtail"', 'name = "fin"\nkind = "vtail"\nslender_body = {s = [0.0, 1.0], '
+                        'radius = [1.0, 0.0]}')
+    bad = tmp_path / "bad.toml"
+    bad.write_text(text)
+    with pytest.raises(SpecError, match="slender_body.* is only for a fuselage"):
+        load_aircraft(bad)
