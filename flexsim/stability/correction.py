@@ -56,6 +56,9 @@ def intersect(fc_grid, v_pot, fc_of_V: Callable[[float], float], v_pot_exact: Ca
     found = []
     for i in range(fc_grid.size - 1):
         if not (np.isfinite(vals[i]) and np.isfinite(vals[i + 1])):
+            edge = _beyond_table_end(fc_grid[i:i + 2], v_pot[i:i + 2], vals[i:i + 2], fc_of_V, v_pot_exact, d, xtol)
+            if edge is not None:
+                found.append(edge)
             continue
         if vals[i] == 0.0:
             found.append((v_pot[i], fc_grid[i]))
@@ -81,3 +84,42 @@ def intersect(fc_grid, v_pot, fc_of_V: Callable[[float], float], v_pot_exact: Ca
         return Intersection(None, None, why)
     V, fc = min(found)
     return Intersection(float(V), float(fc))
+
+
+def _beyond_table_end(fcs, vs, ds, fc_of_V, v_pot_exact, d, xtol) -> tuple[float, float] | None:
+    """An intersection in a segment of the potential curve whose one end lies inside the correction table and
+    whose other end is a potential point beyond the table's last Mach number (fc_of_V is NaN there): the
+    segment is cut where the exact potential speed reaches the table's last speed, and a sign change of d
+    on the part inside the table is refined as in ``intersect``. None where there is none."""
+    inside = [k for k in (0, 1) if np.isfinite(ds[k])]
+    if len(inside) != 1 or not np.isfinite(vs[1 - inside[0]]):
+        return None
+    k = inside[0]
+    lo, hi = float(vs[k]), float(vs[1 - k])  # correction curve defined at lo, not at hi
+    if not hi > lo:
+        return None
+    for _ in range(50):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if np.isfinite(fc_of_V(mid)) else (lo, mid)
+    v_end = lo * (1.0 - 1e-9)
+
+    def beyond(fc):
+        V = v_pot_exact(fc)
+        return (V if V is not None and np.isfinite(V) else np.inf) - v_end
+
+    try:
+        fc_end = brentq(lambda f: min(beyond(f), 1e3), fcs[k], fcs[1 - k], xtol=1e-5)
+    except ValueError:
+        return None
+    if beyond(fc_end) > 0:  # the root from the outside: step back inside by the tolerance
+        fc_end += (fcs[k] - fc_end) * 1e-3 if fc_end != fcs[k] else 0.0
+        if beyond(fc_end) > 0:
+            return None
+    d_end = d(fc_end, v_pot_exact(fc_end))
+    if not (np.isfinite(d_end) and ds[k] * d_end < 0):
+        return None
+    try:
+        fc_star = brentq(lambda f: d(f, v_pot_exact(f)), fcs[k], fc_end, xtol=xtol, rtol=1e-12)
+    except ValueError:
+        return None
+    return v_pot_exact(fc_star), fc_star
