@@ -61,3 +61,33 @@ def test_divergence_is_the_same_static_limit_for_every_method(hale):
     # uniform cantilever strip wing: V_D^2 = (pi / 2L)^2 GJ / (1/2 rho c cla e), e = (0.5 - 0.25) c
     vd = np.sqrt((np.pi / (2 * 16.0)) ** 2 * 1.0e4 / (0.5 * RHO * 1.0 * 2 * np.pi * 0.25))
     assert np.mean(speeds) == pytest.approx(vd, rel=5e-3)
+
+
+@pytest.fixture(scope="module")
+def swept(root):
+    """The untuned swept, tapered wing at sea level: p-k and V-g on the same quasi-steady model."""
+    spec = load_aircraft(root / "tests" / "data" / "swept_tapered_wing.toml")
+    qs = build_model(spec, "qs")
+    fam = linear_family(qs, lambda V: clamped_equilibrium(qs, Condition(V, 1.225, g=0.0)), "CW:wing",
+                        circulatory=True)
+    speeds = np.linspace(10.0, 300.0, 59)
+    lin = fam(155.0)
+    vacuum = linearize(qs, lin.point.in_vacuum(), "CW:wing", circulatory=True)
+    k = np.geomspace(0.02, 3.0, 300)
+    return {"pk": pk_method(fam, speeds), "vg": vg_method(lin, vacuum, k, speed_range=(10.0, 300.0)),
+            "vg_all": vg_method(lin, vacuum, k)}
+
+
+def test_vg_on_an_untuned_swept_wing_is_the_pk_answer(swept):
+    """V-g and p-k solve the same flutter determinant at g = 0: the same speed and frequency. (V-g once
+    reported a 'crossing' of a branch with no real frequency, Re Lambda < 0, as flutter at NaN m/s.)"""
+    pk, vg = swept["pk"].flutter, swept["vg"].flutter
+    assert pk is not None and vg is not None
+    assert vg.speed == pytest.approx(pk.speed, rel=1e-4) and vg.frequency == pytest.approx(pk.frequency, rel=1e-4)
+    assert np.isfinite(swept["vg_all"].flutter.speed)  # the lowest crossing is a real one without a range too
+
+
+def test_vg_reports_no_crossing_outside_the_speeds_asked_for(swept):
+    vg = swept["vg"]
+    assert 10.0 <= vg.flutter.speed <= 300.0
+    assert any("outside 10-300 m/s, not reported" in n for n in vg.notes)

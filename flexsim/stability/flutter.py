@@ -167,9 +167,12 @@ def pk_method(family_qs: Family, speeds, rtol: float = 1e-5) -> FlutterResult:
     return res
 
 
-def vg_method(lin: LinearModel, vacuum: LinearModel, k_grid, unsteady: bool = True, g_s: float = 0.0) -> FlutterResult:
+def vg_method(lin: LinearModel, vacuum: LinearModel, k_grid, unsteady: bool = True, g_s: float = 0.0,
+              speed_range: tuple[float, float] | None = None) -> FlutterResult:
     """V-g (k method) with Theodorsen's C(k) (US) or C = 1 (QS), on an elastic quasi-steady linear model at a
-    reference speed (with its circulatory split) and the same model in vacuum."""
+    reference speed (with its circulatory split) and the same model in vacuum. With ``speed_range``, the
+    flutter is the lowest crossing inside it (the k grid maps to speeds far outside the range asked for;
+    crossings beyond it are notes, as the other methods see nothing there); so is the divergence."""
     t0 = time.perf_counter()
     so = vg_module.second_order(lin, vacuum, unsteady)
     w2, vec = np.linalg.eig(np.linalg.solve(so.M, so.K))
@@ -182,11 +185,20 @@ def vg_method(lin: LinearModel, vacuum: LinearModel, k_grid, unsteady: bool = Tr
     vg = vg_module.vg_method(so, k_grid, modes, vec, g_s)
     res = FlutterResult(str(lin.view), "US" if unsteady else "QS", "vg", "theodorsen" if unsteady else "quasi-steady",
                         2 * n, k=vg.k, omega_ref=float(np.sqrt(abs(w2[order][0].real))))
-    if vg.flutter:
-        V, om, k, mode = vg.flutter[0]
+    lo, hi = speed_range if speed_range is not None else (0.0, np.inf)
+    inside = [f for f in vg.flutter if lo <= f[0] <= hi]
+    beyond = [f for f in vg.flutter if not lo <= f[0] <= hi]
+    if inside:
+        V, om, k, mode = inside[0]
         res.flutter = Instability(V, mode, None, om, k)
-    if vg.divergence is not None:
+    if beyond:
+        res.notes.append("V-g crossings outside " + f"{lo:.6g}-{hi:.6g} m/s, not reported: " +
+                         ", ".join(f"{m.name} at {V:.4g} m/s" for V, _, _, m in beyond[:4]) +
+                         (f" and {len(beyond) - 4} more" if len(beyond) > 4 else ""))
+    if vg.divergence is not None and lo <= vg.divergence <= hi:
         res.divergence = Instability(vg.divergence, Mode("other", "static"))
+    elif vg.divergence is not None:
+        res.notes.append(f"V-g: static divergence at {vg.divergence:.6g} m/s, outside {lo:.6g}-{hi:.6g} m/s")
     res.notes += vg.notes
     res.branches = [Branch(m.mode, g=m.g, omega=m.omega, V=m.V) for m in vg.modes]
     res.seconds = time.perf_counter() - t0

@@ -150,7 +150,9 @@ def vg_method(so: SecondOrderAero, k_grid, modes: list[Mode], start_vectors: np.
     res = VGResult(k_grid, [VGMode(m, G[:, j], W[:, j], Vs[:, j]) for j, m in enumerate(modes)])
     for j, mode in enumerate(modes):
         d = G[:, j] - g_s
-        sign = np.where(~np.isfinite(d), 2, np.where(d < -G_NEUTRAL, -1, np.where(d > G_NEUTRAL, 1, 0)))
+        # no frequency (Re Lambda <= 0: omega^2 would be negative) is no oscillation: neither side of a crossing
+        bad = ~np.isfinite(d) | ~np.isfinite(W[:, j])
+        sign = np.where(bad, 2, np.where(d < -G_NEUTRAL, -1, np.where(d > G_NEUTRAL, 1, 0)))
         last_stable = None
         for i in range(k_grid.size):
             if sign[i] == -1:
@@ -173,6 +175,10 @@ def vg_method(so: SecondOrderAero, k_grid, modes: list[Mode], start_vectors: np.
                                      f"{k_grid[i0]:.4g} could not be refined ({e}) and is not reported")
                     continue
                 _, om = pick(kc)
+                if not (np.isfinite(om) and om > 0):
+                    res.notes.append(f"V-g: the crossing of {mode.name} near k = {kc:.4g} has no real frequency "
+                                     "and is not reported")
+                    continue
                 res.flutter.append((om * so.b_ref / kc, om, kc, mode))
     res.flutter.sort(key=lambda f: f[0])
     mu = sla.eigvals(so.K, -so.static_aero())

@@ -35,7 +35,8 @@ def method_result(ctx: StepContext, spec, step, aero: str, method: str, cond: Co
         raise AnalysisError(f"no equilibrium at the V-g reference speed {v_ref:.6g} m/s")
     lin = linearize(qs, eq, view, outputs=False, circulatory=True)
     vacuum = linearize(qs, lin.point.in_vacuum(), view, outputs=False, circulatory=True)
-    return vg_method(lin, vacuum, k, unsteady=aero == "US", g_s=step.structural_damping_g)
+    return vg_method(lin, vacuum, k, unsteady=aero == "US", g_s=step.structural_damping_g,
+                     speed_range=(float(speeds[0]), float(speeds[-1])))
 
 
 def run(step, spec, ctx: StepContext) -> None:
