@@ -58,6 +58,10 @@ def test_no_figures_writes_results_and_report_only(tmp_path):
     rc, out, res = _run(tmp_path, "--no-figures")
     assert rc == 0 and res["figures"] == [] and not list(out.glob("*.png")) and not _named_figures(res)
     assert (out / "report.html").exists() and res["flutter"][0]["speed_m_s"] is not None
+    # the same results as with figures, less the figures' names (the sweeps are results, not figures)
+    _, _, full = _run(tmp_path, name="with_figures")
+    assert [s["method"] for s in res["sweeps"]] == [s["method"] for s in full["sweeps"]] == ["pk", "vg"]
+    assert [m["re"] for m in res["sweeps"][0]["modes"]] == [m["re"] for m in full["sweeps"][0]["modes"]]
 
 
 def test_a_figure_that_fails_is_a_failure_and_named_nowhere(tmp_path, monkeypatch):

@@ -8,6 +8,7 @@ undeformed wing (their Table 2, linear analysis; the same strip theory with Pete
 import numpy as np
 import pytest
 
+from flexsim.errors import AnalysisError
 from flexsim.equilibrium import Condition, clamped_equilibrium
 from flexsim.model.build import build_model
 from flexsim.model.linearize import linear_family, linearize
@@ -74,8 +75,13 @@ def swept(root):
     lin = fam(155.0)
     vacuum = linearize(qs, lin.point.in_vacuum(), "CW:wing", circulatory=True)
     k = np.geomspace(0.02, 3.0, 300)
+    def no_trim_above_200(V):  # as an aircraft whose trim fails beyond some speed
+        if V > 200.0:
+            raise AnalysisError(f"no equilibrium at V = {V:.6g} m/s")
+        return fam(V)
+
     return {"pk": pk_method(fam, speeds), "vg": vg_method(lin, vacuum, k, speed_range=(10.0, 300.0)),
-            "vg_all": vg_method(lin, vacuum, k)}
+            "vg_all": vg_method(lin, vacuum, k), "pk_stopped": pk_method(no_trim_above_200, speeds)}
 
 
 def test_vg_on_an_untuned_swept_wing_is_the_pk_answer(swept):
@@ -91,3 +97,12 @@ def test_vg_reports_no_crossing_outside_the_speeds_asked_for(swept):
     vg = swept["vg"]
     assert 10.0 <= vg.flutter.speed <= 300.0
     assert any("outside 10-300 m/s, not reported" in n for n in vg.notes)
+
+
+def test_pk_sweep_ends_where_the_equilibria_do(swept):
+    """p-k over speeds some of which have no equilibrium: the sweep stops there, as the p method's, and what
+    lies below is still found (it once failed as a whole)."""
+    full, part = swept["pk"], swept["pk_stopped"]
+    assert part.stopped.startswith("sweep stopped at 20") and "no equilibrium" in part.stopped
+    assert part.flutter.speed == pytest.approx(full.flutter.speed, rel=1e-9)
+    assert max(part.speeds) <= 200.0

@@ -19,6 +19,7 @@ from typing import Callable
 
 import numpy as np
 
+from ..errors import AnalysisError
 from ..linear.frequency import frequency_domain
 from ..linear.model import LinearModel, OperatingPoint
 from ..linear.speed_polynomial import fit_family
@@ -139,10 +140,26 @@ def pk_method(family_qs: Family, speeds, rtol: float = 1e-5) -> FlutterResult:
     b_ref = desc.reference_semichord
     starts, modes = start_modes(lin0)
 
-    def exact_of(V):
-        return frequency_domain(lin0 if V == speeds[0] else family_qs(V))
+    exact = {}
 
-    poly, why = fit_family(family_qs, float(speeds[0]), float(speeds[-1])) if speeds.size > 8 else (None, "")
+    def exact_of(V):
+        if V not in exact:
+            exact[V] = frequency_domain(lin0 if V == speeds[0] else family_qs(V))
+        return exact[V]
+
+    errors = (ArithmeticError, ValueError, np.linalg.LinAlgError, AnalysisError)
+    poly, why = fit_family(family_qs, float(speeds[0]), float(speeds[-1]), errors) if speeds.size > 8 else \
+        (None, "")
+    stopped = ""
+    if poly is None:  # every speed linearized: the sweep ends where the equilibria do, as the p method's
+        for i, V in enumerate(speeds):
+            try:
+                exact_of(float(V))
+            except AnalysisError as e:
+                if i < 2:
+                    raise
+                stopped, speeds = f"sweep stopped at {V:.6g} m/s: {e}", speeds[:i]
+                break
     fd_of = poly.frequency_domain if poly is not None else exact_of
     pk = pk_module.pk_method(fd_of, speeds, starts, modes, b_ref, rtol, exact_of=exact_of)
     res = FlutterResult(str(lin0.view), "US", "pk", "theodorsen", int(starts[0][1].size if starts else 0),
@@ -161,7 +178,7 @@ def pk_method(family_qs: Family, speeds, rtol: float = 1e-5) -> FlutterResult:
     else:
         static = p_method(family_qs, speeds, "US", rtol)
         res.divergence = static.divergence
-        res.stopped = static.stopped
+        res.stopped = stopped or static.stopped
     res.branches = [Branch(m.mode, m.p.real, m.p.imag, m.k) for m in pk.modes]
     res.seconds = time.perf_counter() - t0
     return res

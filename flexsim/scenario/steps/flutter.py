@@ -94,7 +94,7 @@ def record(ctx: StepContext, step, res: FlutterResult, cond: Conditions) -> None
     if res.stopped:  # the speeds beyond the stop were not analysed: not "no flutter" there
         ctx.fail(step, f"{res.aero} {res.method}: {res.stopped}")
     sweep = sweep_record(ctx, step, res)
-    if not ctx.figures:  # study points keep their entries only
+    if ctx.configuration:  # study points keep their entries only
         return
     label = ctx.label(step)
     name = f"{ctx.stem(step)}_{res.aero}_{res.method}.png"
