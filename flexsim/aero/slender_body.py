@@ -2,13 +2,16 @@
 Wings and Bodies, ch. 6).
 
 A slender body of cross-section area S(s) moving through still air: the air's crossflow momentum per length
-rho S v_perp changes along the body as the body passes, and the force per length on it is (steady flow)
+rho S v_perp changes in time and along the body as the body passes, and the force per length on it is
 
-    f(s) = rho U_s d/ds [S(s) v_perp(s)],        U_s = v . e1,  v_perp = v - U_s e1,                    (1)
+    f(s) = rho U_s d/ds [S(s) v_perp(s)] - rho S(s) d v_perp / dt,   U_s = v . e1,  v_perp = v - U_s e1,   (1)
 
-v the velocity of the axis point relative to the air and e1 the axis (either sense: f does not change when e1
-flips). Integrated by parts over a piece 0 <= s <= L of the body, its virtual work on the displacement field is
-that of a distributed couple and two end forces
+v the velocity of the axis point relative to the air (body axes, elastic motion included) and e1 the axis
+(either sense: f does not change when e1 flips); the slender-body form -rho (d/dt + U d/dx)[S w] of a flexible
+body (Bisplinghoff, Ashley & Halfman, Aeroelasticity, 1955, slender-body theory). The time-derivative part is the
+crossflow apparent mass and its U S dh'/dt coupling; flexsim puts it in E(x) (d v_perp/dt by the jacobian of
+v_perp times xdot). The convective part, integrated by parts over a piece 0 <= s <= L of the body, does the
+virtual work of a distributed couple and two end forces
 
     m(s) = rho U_s S(s) v(s) x e1   (per length, on the rotation of the section),                       (2)
     F(L) = rho U_s S(L) v_perp(L),   F(0) = -rho U_s S(0) v_perp(0),                                      (3)
@@ -21,10 +24,10 @@ int S ds) nose up, the destabilizing moment of a fuselage; in sideslip the like 
 rate parts of v give the body's rotary (damping) couples about the body origin.
 
 Not modelled: the viscous crossflow lift (Allen & Perkins, NACA Rep. 1048: c_dc 2 r alpha^2 per length, second
-order in alpha, so nothing in the perturbation equations about a trim at small alpha), the apparent mass
-rho S dv_perp/dt of the body (a few kg/m against a fuselage's tonne per metre), the wing's up- and downwash
-along the body (Multhopp's correction) and gusts along the body (the body sees the mean of the strips' winds).
-flexsim/model/build.py applies eqs. (2)-(3) at Gauss points of every fuselage with a ``slender_body`` table.
+order in alpha, so nothing in the perturbation equations about a trim at small alpha), the wing's up- and
+downwash along the body (Multhopp's correction) and gusts along the body (the body sees the mean of the strips'
+winds). flexsim/model/build.py applies eqs. (2)-(3) and the unsteady part of (1) at Gauss points of every
+fuselage with a ``slender_body`` table.
 """
 
 from __future__ import annotations

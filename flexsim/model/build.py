@@ -233,7 +233,12 @@ def build_model(spec: AircraftSpec, aero: str = "qs", n_peters: int = 6, apparen
             sset_k, jk = e["sset"], e["j"]
             gamma.append(0.5 * Umag_k * sset_k.chord[jk] * fc * (sset_k.cl0[jk] + sset_k.cla[jk] * aqs_k))
         gamma = ca.vertcat(*gamma)
-        gamma_dot = ca.jtimes(gamma, x, xdot) if wake.lag else None
+        # the delay on the wing's rigid-body motion only (aero/downwash.py, eq. 3): at elastic frequencies
+        # omega dx/V is several radians, where the first-order expansion of the delay does not hold
+        rigid_rate = np.zeros(layout.n)
+        for key in ("R", "Theta", "V", "omega"):
+            rigid_rate[g[key]] = 1.0
+        gamma_dot = ca.jtimes(gamma, x, xdot * _dm(rigid_rate)) if wake.lag else None
         speed = ca.sqrt(ca.dot(V, V) + 1e-6)
         for i, kk in enumerate(wake.receivers):
             kin[kk]["vrel"] = kin[kk]["vrel"] - ca.mtimes(_dm(wake.G[i]), gamma)  # the wake moves the air there
@@ -315,6 +320,8 @@ def build_model(spec: AircraftSpec, aero: str = "qs", n_peters: int = 6, apparen
                 Us = ca.dot(v, t)
                 if end == 0:
                     loads.moment(rho * Us * S_i * w_i * ca.cross(v, t), pts.R[0], ci)
+                    # the unsteady part -rho S d(v_perp)/dt (eq. 1 of aero/slender_body.py), linear in xdot
+                    loads.force(-rho * S_i * w_i * ca.jtimes(v - Us * t, x, xdot), r, pts.B[0], ci)
                 else:
                     loads.force(end * rho * Us * S_i * (v - Us * t), r, pts.B[0], ci)
 
