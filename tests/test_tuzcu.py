@@ -282,6 +282,37 @@ def test_restrained_aircraft_well_above_cantilever_wing(res):
         assert None not in (ra, cw) and ra / cw == pytest.approx(ratio, rel=SPEED_TOL)
 
 
+def test_fuselage_flexibility_between_wing_root_and_clamp(root, tmp_path):
+    """What the xfail above rests on (a flexsim check, not a reproduction): in Tuzcu's formulation RA and CW can
+    differ only if the wing roots move with the fuselage's elasticity, i.e. sit away from the clamp O_f, which
+    the paper does not locate. Rooted 1.5 m behind the clamp on the flexible aft fuselage (``parent``), the
+    wing's torsional flutter in RA moves away from CW's, but by less than 0.5 % (Tuzcu: 31 %)."""
+    text = (root / "aircraft" / "tuzcu_business_jet.toml").read_text()
+    for side in ("right", "left"):
+        old = f'side = "{side}"\nroot = [0.0, 0.0, 0.45]\n'
+        assert old in text
+        text = text.replace(old, f'side = "{side}"\nroot = [-1.5, 0.0, 0.45]\nparent = "fuselage_aft"\n'
+                            'parent_s = 1.5\n')
+    (tmp_path / "jet.toml").write_text(text)
+    steps = "".join(f"""
+[[step]]
+kind = "flutter"
+label = "{case}"
+case = "{case}"
+aero = ["QS"]
+methods = ["p"]
+altitude = 0.0
+speeds = {{min = 230.0, max = 280.0, n = 11}}
+thrust_limits = false
+trim = "rigid"
+apparent_mass = false
+""" for case in ("RA", "CW:wing_right"))
+    (tmp_path / "s.toml").write_text(f'title = "wing roots off the clamp"\naircraft = "jet.toml"\n{steps}')
+    out = run_scenario(tmp_path / "s.toml", tmp_path / "out", figures=False)
+    ra, cw = (next(e["speed_m_s"] for e in out["flutter"] if e["case"] == c) for c in ("RA", "CW:wing_right"))
+    assert 1e-5 < abs(ra / cw - 1) < 5e-3
+
+
 @pytest.mark.parametrize("model", MODELS)
 @pytest.mark.xfail(strict=True, reason=WHY_US)
 def test_quasi_steady_flutter_speed_above_unsteady(res, model):
