@@ -1,118 +1,154 @@
-"""Mardanpour et al. 2013 (scenarios/flying_wing_engines.toml): body-freedom flutter of a backswept flying wing
-with four engines on the elastic axis (aircraft/flying_wing.toml).
+"""Mardanpour et al. 2013 (scenarios/flying_wing_engines.toml): the paper's numbers and findings for the
+backswept flying wing with four engines on the elastic axis (aircraft/flying_wing.toml), checked against flexsim.
 
-Paper (NATASHA: geometrically exact beams, Peters inflow, p method) vs flexsim (linear Rayleigh-Ritz beams,
-Jones lag states, p method, UA:sym, sea level assumed; inputs the paper leaves out are assumed in the aircraft
-file: planform from BENCHMARKS.md, centre-section width, total mass 355 kg, centre-mass inertia, reference
-point at the apex):
+Paper (NATASHA: geometrically exact beams, Peters inflow, p method about the nonlinear trim) vs flexsim (linear
+Rayleigh-Ritz beams, Jones lag states, p method about flexible trims, UA:sym, sea level assumed), with the
+aircraft c.g. where the paper states it, (0, -1, -0.1) m from the reference point read as O (the reference
+line's origin in the plane of symmetry). Inputs the paper leaves out are estimates in the aircraft file
+(planform, centre section, total mass 355 kg, centre-mass inertia); nothing is calibrated, every number here is
+a prediction. Tolerance: 10 % on the flutter speeds and frequencies, for the estimated inputs (the planform and
+mass distribution are not the paper's own) and linear against geometrically exact beams; a number outside it is
+a strict xfail that says what flexsim gives and why.
 
-| engines (eta_in, eta_out) | paper                | flexsim                              |
-|---------------------------|----------------------|--------------------------------------|
-| (0, 0.5)                  | 40.8 m/s, 9.560 rad/s | 42.3 m/s (+3.6 %), 17.2 rad/s (+80 %), short period |
-| (0.6, 0.9)                | 88 m/s, 47.12 rad/s   | 93.4 m/s (+6.1 %), 34.9 rad/s (-26 %), wing sym bending 2 |
-
-The speeds are met within 8 %; the frequencies are not reproduced (the paper's body-freedom flutter at
-9.56 rad/s is below flexsim's short period/first-bending coalescence, 17 rad/s; with the assumed mass and
-pitch inertia flexsim's short period is stiffer), so they are only checked for their order and trend.
+The engine map (Fig. 17) runs with the reference point read as the apex ("apex reading", the scenario's header):
+at the paper's c.g. read at O flexsim's aircraft is unstable from the lowest speed and the map has no flutter
+boundary. flexsim's own values are regression checks in tests/test_regression_flying_wing.py.
 """
 
 import numpy as np
 import pytest
 import scipy.linalg as sla
 
-from flexsim.scenario import run_scenario
+from scenario_once import scenario_results
 
 pytestmark = pytest.mark.reference  # a whole reference study: the second CI stage (README, "Run the test suite")
 
-PAPER = {"eta=0,0.5": (40.8, 9.560), "eta=0.6,0.9": (88.0, 47.12)}
 L_WING = 10.09536  # m, wing beam length: s = eta * L
+TOL = 0.10  # speeds and frequencies (module docstring)
+CG_O = -0.855479  # rigid.cg.0 with the engines at eta = (0, 0.5): aircraft c.g. 1 m aft of O (paper sec. 4)
+CG_APEX = -0.149349  # the same with the reference point read as the apex
 
 
 @pytest.fixture(scope="module")
 def res(root, tmp_path_factory):
-    return run_scenario(root / "scenarios" / "flying_wing_engines.toml", tmp_path_factory.mktemp("flying_wing"),
-                        workers=2)
+    return scenario_results(root, tmp_path_factory, "flying_wing_engines")
 
 
-def _entry(res, conf):
-    return next(e for e in res["flutter"] if e["configuration"] == conf and not e.get("study"))
+def entry(res, step):
+    return next(e for e in res["flutter"] if e["step"] == step and not e.get("study"))
 
 
-@pytest.mark.parametrize("conf", list(PAPER))
-def test_flutter_speeds_near_the_paper(res, conf):
-    e = _entry(res, conf)
-    assert conf in e["label"]
-    assert e["speed_m_s"] == pytest.approx(PAPER[conf][0], rel=0.08), (conf, e["speed_m_s"])
+def sweep(res, step):
+    return next(s for s in res["sweeps"] if s["step"] == step and not s.get("study"))
 
 
-def test_flutter_frequencies_order_and_trend(res):
-    """Not the paper's values (see the module docstring): low-frequency (below 50 rad/s), and higher with the
-    engines outboard, as in the paper (9.56 -> 47.12 rad/s)."""
-    a, b = _entry(res, "eta=0,0.5"), _entry(res, "eta=0.6,0.9")
-    assert a["frequency_rad_s"] == pytest.approx(17.2, rel=0.05)
-    assert b["frequency_rad_s"] == pytest.approx(34.9, rel=0.05)
-    assert a["frequency_rad_s"] < b["frequency_rad_s"] < 50.0
+def onset(res, step):
+    """The lowest speed at which a longitudinal or wing mode is unstable, linear between the swept speeds.
+    Left out: the phugoid and the chordwise bending modes, whose damping without structural damping stays within
+    1e-3 of zero (aircraft file: no structural damping)."""
+    sw = sweep(res, step)
+    v = np.array(sw["speeds"])
+    first = np.inf
+    for m in sw["modes"]:
+        if m["name"] == "phugoid" or "chord" in m["name"] or not m["name"].startswith(("longitudinal", "short", "wing")):
+            continue
+        re = np.array(m["re"])
+        up = np.flatnonzero(re > 0)
+        if up.size:
+            k = up[0]
+            first = min(first, v[0] if k == 0 else v[k - 1] - re[k - 1] * (v[k] - v[k - 1]) / (re[k] - re[k - 1]))
+    return first
 
 
-def test_body_freedom_flutter_mode(res):
-    """Engines inboard: the unstable mode is the short period (coupled with the first symmetric bending, the
-    paper's body-freedom flutter); engines outboard: a symmetric bending mode coupled with the short period."""
-    assert _entry(res, "eta=0,0.5")["mode"] == "short period"
-    assert _entry(res, "eta=0.6,0.9")["mode"].startswith("wing sym bending")
-    # the body pitches with the wing: 0.27 and 0.18 rad per metre of tip flap (measured), plunge of the same order
-    for conf in PAPER:
-        body = _entry(res, conf)["body_participation"]
-        assert body["pitch (rad)"][0] > 0.1 and body["plunge, up + (m)"][0] > 0.05, (conf, body)
-
-
-@pytest.mark.parametrize("label,conf", [("case a", "eta=0,0.5"), ("case b", "eta=0.6,0.9")])
-def test_flutter_mode_involves_rigid_pitch(root, res, label, conf):
-    """At the flutter speed, the pitch rate carries a fifth of the kinetic energy of the unstable mode
-    (I_yy q^2 about O over the whole modal kinetic energy): the body takes part (body-freedom flutter)."""
-    from flexsim.model.linearize import linearize
-    from flexsim.results import Results
-    from flexsim.scenario.context import StepContext
-    from flexsim.scenario.loading import load_scenario, step_view
-    from flexsim.stability.eigen import eigen
-
-    e = _entry(res, conf)
-    scen, specs = load_scenario(root / "scenarios" / "flying_wing_engines.toml", steps=[label])
-    i = [s.label for s in scen.step].index(label)
-    step, spec = scen.step[i], specs[i]
-    ctx = StepContext(scen.model_copy(update={"step": [step]}), root, Results(), figures=False)
-    model = ctx.model(spec, "US", step)
-    eq = ctx.conditions(spec, step).equilibrium_of(model)(e["speed_m_s"])
-    eig = eigen(linearize(model, eq, step_view(step), outputs=False))
-    k = int(np.argmin(np.abs(eig.values - 1j * e["frequency_rad_s"])))
-    assert abs(eig.values[k].real) < 1e-3 * e["frequency_rad_s"]
-    lay = model.layout
-    v = eig.full_vectors(k)
-    nu_all = lay.velocities
-    M = eig.linear.point.mass_matrix
-    in_view = np.isin(nu_all, eig.linear.states)
-    M = M[np.ix_(in_view, in_view)]
-    sel = [int(s) for s in nu_all[in_view]]
-    nu = v[sel]
-    jq = sel.index(lay.index("q"))
-    share = M[jq, jq] * abs(nu[jq]) ** 2 / np.real(nu.conj() @ M @ nu)
-    assert share > 0.1, share
-
-
-def test_outboard_engines_raise_the_flutter_speed(res):
-    a, b = _entry(res, "eta=0,0.5"), _entry(res, "eta=0.6,0.9")
-    assert b["speed_m_s"] > 1.5 * a["speed_m_s"]
+def map_speeds(res):
     study = next(s for s in res["study"] if s["label"].startswith("engine stations"))
-    v = {(p["values"]["eta_in"], p["values"]["eta_out"]): p["flutter"][0]["speed_m_s"] for p in study["points"]
-         if p["flutter"] and p["flutter"][0]["speed_m_s"] is not None}
-    for eta_out in (0.5, 0.7, 0.9):  # moving the inner engine outboard raises the flutter speed
-        col = [v[(ei, eta_out)] for ei in (0.0, 0.3, 0.6) if (ei, eta_out) in v]
-        assert col[-1] > col[0], (eta_out, col)
-    # the study's points at the two headline configurations agree with the headline steps
-    assert v[(0.0, 0.5)] == pytest.approx(a["speed_m_s"], rel=0.01)
-    assert v[(0.6, 0.9)] == pytest.approx(b["speed_m_s"], rel=0.01)
+    return {(p["values"]["eta_in"], p["values"]["eta_out"]): p["flutter"][0]["speed_m_s"] for p in study["points"]
+            if p["flutter"] and p["flutter"][0]["speed_m_s"] is not None}
 
 
-def test_every_study_point_succeeds_or_is_a_recorded_failure(res):
+# ------------------------------------------------------------------ Table 4 and sec. 6: the two cases
+
+@pytest.mark.xfail(strict=True, reason="flexsim's flexible aircraft at the paper's c.g. (read at O) is unstable "
+                   "from the lowest speed of the sweep, 20 m/s: a longitudinal oscillation (short period with the "
+                   "first symmetric bending, 6.2 rad/s, Re +1.0 /s at 20 m/s) that turns aperiodic above 35 m/s; "
+                   "with the estimated planform and mass the flexible aircraft's neutral point lies ahead of the "
+                   "c.g. (a lumped mass of 100 or 300 kg, or Iyy = 150 kg m^2, leaves it unstable from 20 m/s)")
+def test_case_a_body_freedom_flutter_speed(res):
+    assert onset(res, "case a") == pytest.approx(40.8, rel=TOL)
+
+
+@pytest.mark.xfail(strict=True, reason="no body-freedom flutter crossing near 40.8 m/s (unstable from 20 m/s, "
+                   "aperiodic above 35 m/s); the first flutter crossing flexsim finds is the third symmetric "
+                   "bending at 95.7 m/s, 80.7 rad/s")
+def test_case_a_body_freedom_flutter_frequency(res):
+    e = entry(res, "case a")
+    assert "unstable already" not in (e["note"] or "")
+    assert e["frequency_rad_s"] == pytest.approx(9.560, rel=TOL)
+
+
+@pytest.mark.xfail(strict=True, reason="the body-freedom mode is unstable from the lowest speed and turns "
+                   "aperiodic (Re +42 /s at 130 m/s): no hump that returns to the stable side")
+def test_case_a_is_a_hump_mode_that_restabilizes(res):
+    """Sec. 6 (Figs. 12-13): the short period coupled with the first symmetric bending goes unstable; at higher
+    speeds its damping peaks and it returns to the stable side (hump mode) while another mode goes unstable."""
+    sw = sweep(res, "case a")
+    bff = [m for m in sw["modes"] if m["name"].startswith(("longitudinal", "short")) and max(m["re"]) > 0]
+    assert bff, [m["name"] for m in sw["modes"]]
+    re = np.array(bff[0]["re"])
+    assert re[0] < 0 and re[-1] < 0  # stable at first, unstable on a hump, stable again inside the sweep
+    assert any(m is not bff[0] and m["re"][-1] > 0 for m in sw["modes"])  # another mode goes unstable
+
+
+@pytest.mark.xfail(strict=True, reason="flexsim's case b flutters at 102.6 m/s (+16.6 %), wing torsion 1 with "
+                   "bending and body pitch; the estimated planform and mass (not the paper's) and linear beams")
+def test_case_b_flutter_speed(res):
+    assert entry(res, "case b")["speed_m_s"] == pytest.approx(88.0, rel=TOL)
+
+
+@pytest.mark.xfail(strict=True, reason="flexsim's case b flutter frequency is 57.3 rad/s (+21.6 %), the first "
+                   "symmetric torsion as it falls from 87 rad/s with speed")
+def test_case_b_flutter_frequency(res):
+    assert entry(res, "case b")["frequency_rad_s"] == pytest.approx(47.12, rel=TOL)
+
+
+def test_case_b_mode_mixes_bending_torsion_and_the_short_period(res):
+    """Sec. 6: 'a mixed motion of in- and out-of-plane bending coupled with torsion and the aircraft
+    short-period mode'; the body takes part."""
+    e = entry(res, "case b")
+    assert e["mode"].startswith("wing sym"), e["mode"]
+    body = e["body_participation"]
+    assert body["pitch (rad)"][0] > 0.05, body
+
+
+@pytest.mark.xfail(strict=True, reason="at the paper's c.g. flexsim's case b has the same kind of longitudinal "
+                   "instability as case a, from 25.3 m/s (refined crossing) (8.2 rad/s, aperiodic above 70 m/s), well below its "
+                   "flutter speed")
+def test_case_b_low_frequency_mode_of_case_a_stays_stable(res):
+    """Sec. 6 (Fig. 14): with the engines outboard the low-frequency oscillatory mode of case a stays stable;
+    the first instability is the flutter at 88 m/s."""
+    assert onset(res, "case b") == pytest.approx(entry(res, "case b")["speed_m_s"], rel=1e-3)
+
+
+@pytest.mark.xfail(strict=True, reason="flexsim's first instabilities are at <= 20 m/s (case a) and 25.3 m/s "
+                   "(case b, about 25 m/s): the outboard engines delay it by a quarter, not by the paper's factor 2.2")
+def test_outboard_engines_delay_the_instability(res):
+    """Sec. 6: 88 m/s with the engines at (0.6, 0.9) against 40.8 m/s at (0, 0.5)."""
+    assert onset(res, "case b") > 1.5 * onset(res, "case a")
+
+
+# ------------------------------------------------------------------ Fig. 17: the engine map (apex reading)
+
+def test_map_highest_flutter_speed_with_the_inner_engine_at_50_to_70_percent_span(res):
+    """Sec. 7 / Fig. 17 (r1 = r2 = 0): the highest flutter speeds with the second (outer) engine in the outer
+    part of the wing and the first (inner) engine between 50 and 70 % span (the map's 0.6 row)."""
+    v = map_speeds(res)
+    best = max(v, key=v.get)
+    assert best[0] == 0.6 and best[1] >= 0.7, (best, v)
+    for eta_out in (0.7, 0.9):  # with the outer engine outboard, the inner one at 0.6 beats it at the root
+        assert v[(0.6, eta_out)] > v[(0.0, eta_out)], (eta_out, v)
+
+
+def test_every_map_point_succeeds_or_is_a_recorded_failure(res):
     study = next(s for s in res["study"] if s["label"].startswith("engine stations"))
     assert len(study["points"]) == 9
     for p in study["points"]:
@@ -122,23 +158,57 @@ def test_every_study_point_succeeds_or_is_a_recorded_failure(res):
             assert p["failures"] and any(p["label"] in f for f in res["failures"])
 
 
-@pytest.mark.parametrize("eta_in,eta_out", [(0.0, 0.5), (0.6, 0.9), (0.3, 0.7)])
-def test_study_keeps_the_aircraft_cg(root, eta_in, eta_out):
-    """The lumped centre mass moves with the engines (paper sec. 4): mass 355 kg, CG at (-0.6045, 0, 0.1) m."""
+# ------------------------------------------------------------------ the model: the paper's data as stated
+
+def _mass_and_cg(spec):
     from flexsim.model.build import build_model
+
+    model = build_model(spec, "qs")
+    M = np.array(model.functions.kinetic()(np.zeros(model.n_x))[1])[:6, :6]
+    S = M[3:6, 0:3]
+    return M[0, 0], np.array([S[2, 1], S[0, 2], S[1, 0]]) / M[0, 0]
+
+
+@pytest.mark.parametrize("step", ["case a", "case b"])
+def test_cases_keep_the_paper_cg(root, step):
+    """Sec. 4: the c.g. at (0, -1, -0.1) m from the reference point (b2 forward, b3 up), read as O: (-1, 0, 0.1) m
+    in body axes (z down), with 355 kg in all (estimate)."""
+    from flexsim.scenario import load_scenario
+
+    scen, specs = load_scenario(root / "scenarios" / "flying_wing_engines.toml", steps=[step])
+    spec = specs[[s.label for s in scen.step].index(step)]
+    mass, cg = _mass_and_cg(spec)
+    assert mass == pytest.approx(355.0, abs=1e-3)
+    np.testing.assert_allclose(cg, [-1.0, 0.0, 0.1], atol=2e-4)
+
+
+@pytest.mark.parametrize("eta_in,eta_out", [(0.0, 0.5), (0.6, 0.9), (0.3, 0.7)])
+def test_map_keeps_the_cg_of_its_reading(root, eta_in, eta_out):
+    """The lumped centre mass moves with the engines (paper sec. 4): apex reading, c.g. at (-0.6045, 0, 0.1) m."""
     from flexsim.scenario import load_scenario
     from flexsim.study import grid
 
     scen, _ = load_scenario(root / "scenarios" / "flying_wing_engines.toml")
     point = next(p for p in grid(scen.study[0]) if p["values"] == {"eta_in": eta_in, "eta_out": eta_out})
     _, specs = load_scenario(root / "scenarios" / "flying_wing_engines.toml", point["overrides"], ["engine map"])
-    spec = specs[[s.label for s in scen.step].index("engine map")]
-    model = build_model(spec, "qs")
-    M = np.array(model.functions.kinetic()(np.zeros(model.n_x))[1])[:6, :6]
-    S = M[3:6, 0:3]
-    cg = np.array([S[2, 1], S[0, 2], S[1, 0]]) / M[0, 0]
-    assert M[0, 0] == pytest.approx(355.0, abs=1e-3)
+    mass, cg = _mass_and_cg(specs[[s.label for s in scen.step].index("engine map")])
+    assert mass == pytest.approx(355.0, abs=1e-3)
     np.testing.assert_allclose(cg, [-0.6045, 0.0, 0.1], atol=2e-4)
+
+
+def test_engines_are_table_1_as_stated(root):
+    """Table 1: four engines of 10 kg and 0.3 kg m^2 about each axis, on the elastic axis (r = 0). Their rotor
+    angular momentum (5.829 kg m^2/s) is not modelled (aircraft file)."""
+    from flexsim.spec import load_aircraft
+
+    spec = load_aircraft(root / "aircraft" / "flying_wing.toml")
+    engines = [m for m in spec.masses if m.kind == "engine"]
+    assert len(engines) == 4
+    for m in engines:
+        assert m.mass == 10.0
+        np.testing.assert_allclose(np.diag(m.inertia), [0.3, 0.3, 0.3])
+        np.testing.assert_allclose(m.offset, 0.0)
+    assert len(spec.engines) == 4 and all(np.allclose(e.offset, 0.0) and e.follows_structure for e in spec.engines)
 
 
 def test_clamped_wing_bending_frequencies_match_a_beam_finite_element_model(root):
@@ -187,26 +257,27 @@ def test_clamped_wing_bending_frequencies_match_a_beam_finite_element_model(root
 def test_rigid_centre_section_is_the_limit_of_a_stiff_one(root, tmp_path):
     """Infinite stiffness gives the rigid aircraft: the centre section as rigid lifting surfaces (no elastic
     coordinates, the shipped file) and as short beams of EI = GJ = 1e6 N m^2 (clamped frequencies 614 and
-    2690 Hz) flutter at the same speed and frequency (US, case a: 42.2714 and 42.2717 m/s). With quasi-steady
-    strips the stiff beams get a spurious root at about 14,000 rad/s (k ~ 270), unstable from the lowest
-    speed; the rigid surfaces have none, and QS flutter (wing bending, 51.1 m/s) is the same for both."""
-    text = (root / "scenarios" / "flying_wing_engines.toml").read_text()
-    text = text[:text.index('[[step]]\nkind = "flutter"\nlabel = "case b"')]  # case a only
-    text = text.replace('aircraft = "../aircraft/flying_wing.toml"',
-                        f'aircraft = "{(root / "aircraft" / "flying_wing.toml").as_posix()}"')
-    stiff = {f"component.centre_{s}.{k}": 1 for s in ("right", "left") for k in ("n_flap", "n_torsion")}
-    text += ('\n[[step]]\nkind = "flutter"\nlabel = "stiff centre"\ncase = "UA:sym"\naero = ["US", "QS"]\n'
-             'methods = ["p"]\ndensity = 1.225\nthrust_limits = false\nspeeds = {min = 25.0, max = 130.0, n = 15}\n'
-             'overrides = {' + ", ".join(f'"{k}" = {v}' for k, v in stiff.items()) + '}\n')
-    text = text.replace('label = "case a"\nconfiguration = "eta=0,0.5"\ncase = "UA:sym"\naero = ["US"]',
-                        'label = "case a"\nconfiguration = "eta=0,0.5"\ncase = "UA:sym"\naero = ["US", "QS"]')
+    2690 Hz) flutter at the same speed and frequency. With quasi-steady strips the stiff beams get a spurious
+    root at about 14,000 rad/s (k ~ 270), unstable from the lowest speed; the rigid surfaces have none, and QS
+    flutter (wing bending) is the same for both. A method check, run on case a in the apex reading (a clean
+    body-freedom crossing near 42 m/s, QS bending flutter near 51 m/s) over four speeds that bracket both."""
+    text = (f'title = "centre section"\naircraft = "{(root / "aircraft" / "flying_wing.toml").as_posix()}"\n')
+    for label, extra in (("rigid centre", {}),
+                         ("stiff centre", {f"component.centre_{s}.{k}": 1 for s in ("right", "left")
+                                           for k in ("n_flap", "n_torsion")})):
+        ov = {"rigid.cg.0": CG_APEX, **extra}
+        text += (f'\n[[step]]\nkind = "flutter"\nlabel = "{label}"\ncase = "UA:sym"\naero = ["US", "QS"]\n'
+                 'methods = ["p"]\ndensity = 1.225\nthrust_limits = false\nspeeds = {min = 35.0, max = 60.0, n = 4}\n'
+                 'overrides = {' + ", ".join(f'"{k}" = {v}' for k, v in ov.items()) + '}\n')
     (tmp_path / "s.toml").write_text(text)
+    from flexsim.scenario import run_scenario
+
     res = run_scenario(tmp_path / "s.toml", tmp_path / "out", workers=1)
     e = {(f["step"], f["aero"]): f for f in res["flutter"]}
-    rigid, beams = e[("case a", "US")], e[("stiff centre", "US")]
+    rigid, beams = e[("rigid centre", "US")], e[("stiff centre", "US")]
     assert rigid["speed_m_s"] == pytest.approx(beams["speed_m_s"], rel=1e-4)
     assert rigid["frequency_rad_s"] == pytest.approx(beams["frequency_rad_s"], rel=1e-4)
     assert "unstable already" in e[("stiff centre", "QS")]["note"]  # the spurious stiff-beam root
-    qs = e[("case a", "QS")]
-    assert "unstable already" not in qs["note"] and qs["mode"] == "wing sym bending 1", qs
+    qs = e[("rigid centre", "QS")]
+    assert "unstable already" not in (qs["note"] or "") and qs["mode"] == "wing sym bending 1", qs
     assert qs["speed_m_s"] == pytest.approx(e[("stiff centre", "QS")]["speed_m_s"], rel=1e-4)

@@ -1,0 +1,53 @@
+"""Regression values of flexsim on Mardanpour 2013's flying wing (scenarios/flying_wing_engines.toml): flexsim's
+OWN numbers, not reproductions of the paper (tests/test_flying_wing.py holds those, most of them strict xfails).
+They catch unintended changes of flexsim's results: at the paper's c.g. read at O (cases a and b), and the
+engine map in the apex reading of the reference point. Tolerance 0.5 % (sweep refinement and trims)."""
+
+import pytest
+
+from scenario_once import scenario_results
+
+pytestmark = pytest.mark.reference  # runs the whole scenario (shared with tests/test_flying_wing.py)
+
+REL = 0.005
+CASES = {  # step -> (first flutter crossing m/s, rad/s, mode, the mode unstable at the first speed, 20 m/s)
+    "case a": (95.665, 80.657, "wing sym bending 3", "longitudinal oscillation 1"),
+    "case b": (102.612, 57.296, "wing sym torsion 1", "wing sym chord bending 2"),
+}
+MAP = {  # apex reading: (eta_in, eta_out) -> (flutter speed m/s, rad/s, mode)
+    (0.0, 0.5): (42.271, 17.181, "short period"), (0.0, 0.7): (71.617, 25.732, "short period"),
+    (0.0, 0.9): (45.026, 21.943, "wing sym bending 2"), (0.3, 0.5): (47.892, 18.554, "short period"),
+    (0.3, 0.7): (79.829, 30.211, "short period"), (0.3, 0.9): (50.469, 22.875, "wing sym bending 2"),
+    (0.6, 0.5): (93.590, 30.774, "short period"), (0.6, 0.7): (98.935, 40.415, "wing sym bending 2"),
+    (0.6, 0.9): (93.378, 34.942, "wing sym bending 2"),
+}
+
+
+@pytest.fixture(scope="module")
+def res(root, tmp_path_factory):
+    return scenario_results(root, tmp_path_factory, "flying_wing_engines")
+
+
+@pytest.mark.parametrize("step", list(CASES))
+def test_regression_cases_at_the_paper_cg(res, step):
+    e = next(e for e in res["flutter"] if e["step"] == step and not e.get("study"))
+    v, w, mode, first = CASES[step]
+    assert e["speed_m_s"] == pytest.approx(v, rel=REL)
+    assert e["frequency_rad_s"] == pytest.approx(w, rel=REL)
+    assert e["mode"] == mode
+    assert f"unstable already at 20 m/s: {first}" in e["note"]
+
+
+def test_regression_case_b_longitudinal_instability_at_25_m_s(res):
+    e = next(e for e in res["flutter"] if e["step"] == "case b" and not e.get("study"))
+    assert "longitudinal oscillation 1 at 25.29" in e["note"]
+
+
+def test_regression_engine_map_apex_reading(res):
+    study = next(s for s in res["study"] if s["label"].startswith("engine stations"))
+    got = {(p["values"]["eta_in"], p["values"]["eta_out"]): p["flutter"][0] for p in study["points"]}
+    assert set(got) == set(MAP)
+    for key, (v, w, mode) in MAP.items():
+        assert got[key]["speed_m_s"] == pytest.approx(v, rel=REL), key
+        assert got[key]["frequency_rad_s"] == pytest.approx(w, rel=REL), key
+        assert got[key]["mode"] == mode, key
