@@ -72,8 +72,9 @@ GOT = {("UA", "QS", 0.0): (253.71, 242.87), ("RA", "QS", 0.0): (253.55, 242.88),
        ("UA", "QS", 3048.0): (275.54, 241.59), ("RA", "QS", 3048.0): (275.43, 241.59),
        ("CW wing", "QS", 3048.0): (275.43, 241.59)}
 WHY_QS = ("the flutter is the single-mode first wing torsion (circulatory-only QS strips give negative pitch "
-          "damping about an elastic axis aft of the quarter chord; it meets the 0.5 % stiffness-proportional "
-          "damping at a speed that grows as 1/(rho fc)), the same wing mode in UA, RA and CW")
+          "damping about an elastic axis aft of the quarter chord; it overcomes the structural damping, 0.5 % x "
+          "omega_torsion / omega_bending = 4.6 % in this mode, at a speed that grows roughly as 1/(rho fc)), the "
+          "same wing mode in UA, RA and CW")
 WHY_US = ("flexsim finds no US flutter at any fc of 1.3-1.9 up to 310 m/s: Jones' lag of the circulatory lift "
           "(|C(k)| ~ 0.55 at k ~ 1) halves the negative QS pitch damping and its phase lag adds positive damping")
 WHY_4572 = ("flexsim finds no QS flutter at 4572 m: the potential flutter point at fc = 1.9 is 308 m/s, beyond the "
