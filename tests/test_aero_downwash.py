@@ -111,7 +111,7 @@ def test_gradient_downwash_at_the_tail(root):
 ])
 def test_downwash_table_errors_name_file_and_field(root, tmp_path, table, message):
     text = (root / "aircraft" / "generic_transport.toml").read_text()
-    i = text.index("[downwash]")
+    i = text.index("\n[downwash]\n") + 1
     j = text.index("\n[", i + 1)
     bad = tmp_path / "bad.toml"
     bad.write_text(text[:i] + table + text[j:])
