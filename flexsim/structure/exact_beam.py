@@ -1,0 +1,234 @@
+"""Geometrically exact beam (first part of the exact-beam work: the strain energy and static equilibria of a
+clamped beam under dead and follower point loads; not yet a component of the aircraft model).
+
+Formulation: a displacement-based geometrically exact (Simo-Reissner) beam, discretized with two-node
+elements and one-point (mid-element) quadrature, the form that suits CasADi: the unknowns are the node
+positions r_i (3) and a quaternion h_i (4) per node, the section rotation C(h) in its homogeneous form
+
+    C(h) = [(w^2 - v.v) I + 2 v v^T + 2 w [v x]] / (w^2 + v.v),      h = (w, v)                       (1)
+
+which is smooth for every h != 0 (no parameter singularity at any rotation, so a beam can roll into a
+circle); the scale of h is fixed by the gauge term kappa_g (|h|^2 - 1)^2 / 2, which leaves C unchanged.
+The element strains (Simo & Vu-Quoc 1986; Geradin & Cardona, Flexible Multibody Dynamics, 2001, ch. 6) are
+
+    gamma_e = C_m^T (r_{i+1} - r_i) / L_e - e_1,          kappa_e = theta(h_i* h_{i+1}) / L_e          (2)
+
+with C_m the rotation half-way between the nodes (the quaternion h_i (h_rel + |h_rel|)) and theta(h) the
+rotation vector of the relative quaternion, 2 atan(|v|/w) v/|v|, evaluated by its series in |v|^2/w^2
+(exact to 1e-12 for element rotations up to 0.6 rad; ``MAX_ELEMENT_ROTATION``). The strain energy is
+U = sum_e L_e / 2 (gamma_e^T S_f gamma_e + kappa_e^T S_m kappa_e) with S_f = diag(EA, GA_2, GA_3),
+S_m = diag(GJ, EI_2, EI_3) in the section axes (e_1 along the beam). Under a pure moment every element
+bends by the same exact angle, so the nodes lie on a circle and a moment 2 pi EI / L closes it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import casadi as ca
+import numpy as np
+
+MAX_ELEMENT_ROTATION = 0.6  # rad: the series of theta(h) is exact to 1e-12 below this
+_SERIES = 12  # terms of atan(x)/x = sum (-x^2)^k / (2k + 1)
+
+
+def rotation(h):
+    """C(h) of eq. (1) for a CasADi or numpy 4-vector h = (w, vx, vy, vz) (any nonzero scale)."""
+    w, v = h[0], h[1:4]
+    vv = v[0] ** 2 + v[1] ** 2 + v[2] ** 2
+    n = w**2 + vv
+    V = ca.vertcat(ca.horzcat(0, -v[2], v[1]), ca.horzcat(v[2], 0, -v[0]), ca.horzcat(-v[1], v[0], 0))
+    return ((w**2 - vv) * ca.DM.eye(3) + 2 * ca.mtimes(v, v.T) + 2 * w * V) / n
+
+
+def quat_mul(a, b):
+    """Hamilton product a b of quaternions (w, v)."""
+    wa, va, wb, vb = a[0], a[1:4], b[0], b[1:4]
+    return ca.vertcat(wa * wb - ca.dot(va, vb), wa * vb + wb * va + ca.cross(va, vb))
+
+
+def conj(a):
+    return ca.vertcat(a[0], -a[1:4])
+
+
+def rotation_vector(h):
+    """theta(h) = 2 atan(|v| / w) v / |v| by its series in y = |v|^2 / w^2 (w > 0: rotations below pi)."""
+    w, v = h[0], h[1:4]
+    y = ca.dot(v, v) / w**2
+    g = sum((-y) ** k / (2 * k + 1) for k in range(_SERIES))
+    return 2 * g * v / w
+
+
+@dataclass
+class ExactBeam:
+    """A straight beam from ``root`` along the unit vector ``e1`` (section axes e1, e2, e3 = columns of
+    ``frame``) with nodes at arc lengths ``s`` (n + 1) and per-element stiffness (n each): EA, GA2, GA3, GJ,
+    EI2 (bending about e2: deflection along e3), EI3 (about e3: deflection along e2)."""
+
+    s: np.ndarray
+    EA: np.ndarray
+    GA2: np.ndarray
+    GA3: np.ndarray
+    GJ: np.ndarray
+    EI2: np.ndarray
+    EI3: np.ndarray
+    root: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    frame: np.ndarray = field(default_factory=lambda: np.eye(3))
+
+    @classmethod
+    def uniform(cls, length: float, n_elements: int, EA: float, GA: float, GJ: float, EI2: float, EI3: float,
+                **kw) -> "ExactBeam":
+        one = np.ones(n_elements)
+        return cls(np.linspace(0.0, length, n_elements + 1), EA * one, GA * one, GA * one, GJ * one, EI2 * one,
+                   EI3 * one, **kw)
+
+    @property
+    def n_elements(self) -> int:
+        return self.s.size - 1
+
+    def reference(self) -> np.ndarray:
+        """The undeformed unknowns of the free nodes 1..n: [r_i (3), h_i (4)] per node."""
+        h0 = _frame_quaternion(self.frame)
+        return np.concatenate([np.concatenate([self.root + si * self.frame[:, 0], h0]) for si in self.s[1:]])
+
+
+def _partial(C, xj):
+    """dC/dx_j of a 3x3 symbolic matrix."""
+    return ca.reshape(ca.jacobian(ca.reshape(C, 9, 1), xj), 3, 3)
+
+
+def _frame_quaternion(R: np.ndarray) -> np.ndarray:
+    from scipy.spatial.transform import Rotation
+
+    x, y, z, w = Rotation.from_matrix(R).as_quat()
+    return np.array([w, x, y, z])
+
+
+@dataclass
+class PointLoad:
+    """A force (N) and moment (N m) at node ``node``: dead (fixed in the inertial axes) or follower (given in
+    the section axes, turning with the section)."""
+
+    node: int
+    force: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    moment: np.ndarray = field(default_factory=lambda: np.zeros(3))
+    follower: bool = False
+
+
+@dataclass
+class StaticSolution:
+    positions: np.ndarray  # (n + 1, 3), root included
+    rotations: np.ndarray  # (n + 1, 3, 3) section axes, columns e1, e2, e3
+    max_element_rotation: float
+    load_steps: int
+
+
+class StaticProblem:
+    """Equilibria of a clamped exact beam under point loads: the residual dU/dx - Q(x) = 0 built once
+    symbolically (CasADi), solved by Newton's method with continuation in the load factor."""
+
+    def __init__(self, beam: ExactBeam, gauge: float | None = None):
+        self.beam = beam
+        n = beam.n_elements
+        self.x = ca.SX.sym("x", 7 * n)
+        self.lam = ca.SX.sym("lam")  # load factor
+        h0 = ca.DM(_frame_quaternion(beam.frame))
+        r = [ca.DM(beam.root)] + [self.x[7 * i:7 * i + 3] for i in range(n)]
+        h = [h0] + [self.x[7 * i + 3:7 * i + 7] for i in range(n)]
+        U = 0
+        e1 = ca.DM([1.0, 0.0, 0.0])
+        for e in range(n):
+            L = float(beam.s[e + 1] - beam.s[e])
+            rel = quat_mul(conj(h[e]), h[e + 1])
+            half = quat_mul(h[e], rel + ca.vertcat(ca.norm_2(rel), 0, 0, 0))
+            Cm = rotation(half)
+            # relative rotation in the section axes of node e (material curvature)
+            gamma = ca.mtimes(Cm.T, r[e + 1] - r[e]) / L - e1
+            kappa = rotation_vector(rel) / L
+            Sf = ca.diag(ca.DM([beam.EA[e], beam.GA2[e], beam.GA3[e]]))
+            Sm = ca.diag(ca.DM([beam.GJ[e], beam.EI2[e], beam.EI3[e]]))
+            U += 0.5 * L * (ca.bilin(Sf, gamma, gamma) + ca.bilin(Sm, kappa, kappa))
+        k_g = gauge if gauge is not None else float(np.max(beam.EI2) / np.min(np.diff(beam.s)))
+        U += 0.5 * k_g * sum((ca.dot(hi, hi) - 1) ** 2 for hi in h[1:])
+        self.U = U
+        self.grad = ca.gradient(U, self.x)
+        self._r, self._h = r, h
+        self.energy = ca.Function("exact_beam_energy", [self.x], [U])
+
+    def _generalized(self, loads: list[PointLoad]):
+        """Q(x): the generalized forces of the loads (virtual work of F on delta r and of M on the virtual
+        rotation delta psi, with delta C = [delta psi x] C)."""
+        Q = ca.SX.zeros(self.x.numel())
+        for ld in loads:
+            if not 1 <= ld.node <= self.beam.n_elements:
+                raise ValueError(f"load at node {ld.node}: the free nodes are 1..{self.beam.n_elements}")
+            r, h = self._r[ld.node], self._h[ld.node]
+            C = rotation(h)
+            F = ca.mtimes(C, ca.DM(ld.force)) if ld.follower else ca.DM(ld.force)
+            M = ca.mtimes(C, ca.DM(ld.moment)) if ld.follower else ca.DM(ld.moment)
+            Q += ca.mtimes(ca.jacobian(r, self.x).T, F)
+            # spatial virtual rotation: [dpsi x] = dC C^T; C depends only on this node's quaternion
+            W = ca.SX.zeros(3, self.x.numel())
+            first = 7 * (ld.node - 1) + 3
+            for j in range(first, first + 4):
+                S = ca.mtimes(_partial(C, self.x[j]), C.T)
+                W[:, j] = ca.vertcat(S[2, 1], S[0, 2], S[1, 0])
+            Q += ca.mtimes(W.T, M)
+        return Q
+
+    def solve(self, loads: list[PointLoad], steps: int = 10, tol: float = 1e-11, max_iter: int = 30,
+              x0: np.ndarray | None = None) -> StaticSolution:
+        """Newton's method on dU/dx = lam Q(x) for lam = 1/steps .. 1; raises ArithmeticError if it fails."""
+        res = self.grad - self.lam * self._generalized(loads)
+        F = ca.Function("exact_beam_static", [self.x, self.lam], [res, ca.jacobian(res, self.x)])
+        x = self.beam.reference() if x0 is None else np.array(x0, float)
+        energy = float(np.max(np.concatenate([self.beam.EI2, self.beam.EI3, self.beam.GJ])) / self.beam.s[-1])
+        lam, dlam, taken = 0.0, 1.0 / steps, 0
+        while lam < 1.0:
+            target = min(1.0, lam + dlam)
+            x_new = self._newton(F, x, target, tol, max_iter, energy)
+            if x_new is None:  # halve the load increment (adaptive continuation)
+                dlam *= 0.5
+                if dlam < 1e-3 / steps:
+                    raise ArithmeticError(f"exact beam: Newton did not converge beyond load factor {lam:.3g}")
+                continue
+            x, lam, taken = x_new, target, taken + 1
+            dlam = min(1.0 / steps, 1.5 * dlam)
+        steps = taken
+        return self._solution(x, steps)
+
+    @staticmethod
+    def _newton(F, x, lam, tol, max_iter, energy):
+        """Full Newton steps (a linear step stretches rotated elements, so the residual may first rise: a
+        line search on it stalls); the solution, or None if it does not converge."""
+        prev = np.inf
+        for _ in range(max_iter):
+            r, K = F(x, lam)
+            r = np.asarray(r).ravel()
+            try:
+                dx = np.linalg.solve(np.asarray(K), -r)
+            except np.linalg.LinAlgError:
+                return None
+            if not np.all(np.isfinite(dx)):
+                return None
+            x = x + dx
+            dec = abs(float(r @ dx))  # Newton decrement: the energy the step still changes
+            # converged, or stalled at round-off (stiff axial and shear terms) once already tiny
+            if dec < tol**2 * energy or (dec < tol * energy and dec > 0.25 * prev):
+                return x
+            prev = dec
+        return None
+
+    def _solution(self, x: np.ndarray, steps: int) -> StaticSolution:
+        n = self.beam.n_elements
+        pos = np.vstack([self.beam.root] + [x[7 * i:7 * i + 3] for i in range(n)])
+        quats = [_frame_quaternion(self.beam.frame)] + [x[7 * i + 3:7 * i + 7] for i in range(n)]
+        rots = np.array([np.asarray(ca.DM(rotation(ca.DM(q)))) for q in quats])
+        worst = 0.0
+        for a, b in zip(rots[:-1], rots[1:]):
+            c = np.clip((np.trace(a.T @ b) - 1) / 2, -1.0, 1.0)
+            worst = max(worst, float(np.arccos(c)))
+        if worst > MAX_ELEMENT_ROTATION:
+            raise ArithmeticError(f"exact beam: an element rotates by {worst:.3g} rad (more than "
+                                  f"{MAX_ELEMENT_ROTATION}): use more elements")
+        return StaticSolution(pos, rots, worst, steps)

@@ -1,0 +1,91 @@
+"""Geometrically exact beam statics (flexsim/structure/exact_beam.py) against independent references: the
+inextensible elastica of a cantilever under a dead tip force (solved here by shooting with scipy), the circle
+a tip moment rolls a beam into, the linear cantilever, and frame invariance."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+from scipy.optimize import brentq
+
+from flexsim.structure.exact_beam import ExactBeam, PointLoad, StaticProblem
+
+L, EI, N = 1.0, 1.0, 24
+STIFF = 1e6  # EA, GA (x EI / L^2): inextensible and shear-rigid to 1e-6
+
+
+def elastica(p: float) -> tuple[float, float]:
+    """Tip deflection (across) and shortening (along) over L of a cantilever under a dead tip force normal
+    to its undeformed axis, p = P L^2 / EI: EI theta'' = -P cos(theta), theta(0) = 0, theta'(L) = 0."""
+    def rhs(s, y):
+        th, k, x, z = y
+        return [k, -p * np.cos(th), np.cos(th), np.sin(th)]
+
+    def end(k0):
+        return solve_ivp(rhs, (0, 1), [0, k0, 0, 0], rtol=1e-12, atol=1e-13).y[:, -1]
+
+    k0 = brentq(lambda k0: end(k0)[1], 0.0, p * 1.001 + 1e-9, xtol=1e-14)
+    th, k, x, z = end(k0)
+    return z, 1.0 - x
+
+
+@pytest.fixture(scope="module")
+def problem():
+    return StaticProblem(ExactBeam.uniform(L, N, EA=STIFF, GA=STIFF, GJ=0.7, EI2=EI, EI3=3.0 * EI))
+
+
+@pytest.mark.parametrize("p", [0.1, 1.0, 3.0, 10.0])
+def test_dead_tip_force_gives_the_elastica(problem, p):
+    sol = problem.solve([PointLoad(N, force=np.array([0.0, 0.0, p * EI / L**2]))], steps=max(2, int(2 * p)))
+    across, along = elastica(p)
+    tip = sol.positions[-1]
+    assert tip[2] == pytest.approx(across * L, rel=5e-3)
+    assert L - tip[0] == pytest.approx(along * L, rel=5e-3)
+    assert abs(tip[1]) < 1e-12
+
+
+@pytest.mark.parametrize("turns", [1.0, 0.5])
+def test_tip_moment_rolls_the_beam_into_a_circle(problem, turns):
+    """M = 2 pi EI / L closes the circle (tip back at the root); pi EI / L gives a half circle (tip at 2 L / pi
+    above the root, over it)."""
+    M = 2 * np.pi * turns * EI / L
+    sol = problem.solve([PointLoad(N, moment=np.array([0.0, -M, 0.0]))], steps=int(8 * turns))
+    R = L / (2 * np.pi * turns)
+    expected = np.array([0.0, 0.0, 0.0]) if turns == 1.0 else np.array([0.0, 0.0, 2 * R])
+    assert np.linalg.norm(sol.positions[-1] - expected) < 1e-3 * L
+    # the nodes on one circle: each element bends by the exact angle M L_e / EI, its chord L_e
+    theta = M * (L / N) / EI
+    Rd = (L / N) / (2 * np.sin(theta / 2))
+    assert np.allclose(np.linalg.norm(sol.positions - [0.0, 0.0, Rd], axis=1), Rd, atol=1e-6 * L)
+    assert Rd == pytest.approx(R, rel=(theta / 2) ** 2 / 5)  # chord vs arc: 1 + (theta/2)^2 / 6 + ...
+
+
+def test_a_follower_moment_in_its_plane_is_the_dead_one(problem):
+    dead = problem.solve([PointLoad(N, moment=np.array([0.0, -2.0, 0.0]))], steps=3)
+    follower = problem.solve([PointLoad(N, moment=np.array([0.0, -2.0, 0.0]), follower=True)], steps=3)
+    assert np.allclose(dead.positions, follower.positions, atol=1e-9)
+
+
+def test_small_loads_give_the_linear_cantilever_in_each_plane(problem):
+    """P L^3 / 3 EI in each bending plane, to the two-node elements' discretization error (under 1 / N^2)."""
+    P = 1e-5
+    flap = problem.solve([PointLoad(N, force=np.array([0.0, 0.0, P]))], steps=1).positions[-1]
+    chord = problem.solve([PointLoad(N, force=np.array([0.0, P, 0.0]))], steps=1).positions[-1]
+    assert flap[2] == pytest.approx(P * L**3 / (3 * EI), rel=1 / N**2)  # EI2: deflection along e3
+    assert chord[1] == pytest.approx(P * L**3 / (3 * 3.0 * EI), rel=1 / N**2)  # EI3: along e2
+    assert abs(flap[1]) < 1e-15 and abs(chord[2]) < 1e-15
+
+
+def test_the_answer_does_not_depend_on_the_beams_orientation():
+    """The same beam along a tilted, rolled axis (the frame of a swept wing with dihedral) under the same
+    load in its own axes deflects the same in its own axes."""
+    from scipy.spatial.transform import Rotation
+
+    frame = Rotation.from_euler("zyx", [35.0, -10.0, 20.0], degrees=True).as_matrix()
+    root = np.array([1.0, -2.0, 0.5])
+    tilted = StaticProblem(ExactBeam.uniform(L, 12, EA=STIFF, GA=STIFF, GJ=0.7, EI2=EI, EI3=3.0 * EI,
+                                             root=root, frame=frame))
+    plain = StaticProblem(ExactBeam.uniform(L, 12, EA=STIFF, GA=STIFF, GJ=0.7, EI2=EI, EI3=3.0 * EI))
+    load = np.array([0.0, 1.0, 2.0])
+    a = plain.solve([PointLoad(12, force=load)], steps=4)
+    b = tilted.solve([PointLoad(12, force=frame @ load)], steps=4)
+    assert np.allclose((b.positions - root) @ frame, a.positions, atol=1e-9)
