@@ -121,7 +121,7 @@ def test_case_b_mode_mixes_bending_torsion_and_the_short_period(res):
 
 
 @pytest.mark.xfail(strict=True, reason="at the paper's c.g. flexsim's case b has the same kind of longitudinal "
-                   "instability as case a, from 25.3 m/s (refined crossing) (8.2 rad/s, aperiodic above 70 m/s), well below its "
+                   "instability as case a, from 25.3 m/s (8.2 rad/s, aperiodic above 70 m/s), well below its "
                    "flutter speed")
 def test_case_b_low_frequency_mode_of_case_a_stays_stable(res):
     """Sec. 6 (Fig. 14): with the engines outboard the low-frequency oscillatory mode of case a stays stable;
@@ -130,7 +130,7 @@ def test_case_b_low_frequency_mode_of_case_a_stays_stable(res):
 
 
 @pytest.mark.xfail(strict=True, reason="flexsim's first instabilities are at <= 20 m/s (case a) and 25.3 m/s "
-                   "(case b, about 25 m/s): the outboard engines delay it by a quarter, not by the paper's factor 2.2")
+                   "(case b): the outboard engines delay it by a quarter, not by the paper's factor 2.2")
 def test_outboard_engines_delay_the_instability(res):
     """Sec. 6: 88 m/s with the engines at (0.6, 0.9) against 40.8 m/s at (0, 0.5)."""
     assert onset(res, "case b") > 1.5 * onset(res, "case a")
