@@ -89,3 +89,16 @@ def test_the_answer_does_not_depend_on_the_beams_orientation():
     a = plain.solve([PointLoad(12, force=load)], steps=4)
     b = tilted.solve([PointLoad(12, force=frame @ load)], steps=4)
     assert np.allclose((b.positions - root) @ frame, a.positions, atol=1e-9)
+
+
+def test_small_vibration_gives_the_uniform_cantilevers_frequencies():
+    """Euler-Bernoulli bending (beta_n L = 1.87510, 4.69409) in both planes and St-Venant torsion
+    ((2n - 1) pi / 2), within 0.1 % with 60 elements (no rotary inertia of bending, shear-rigid)."""
+    EI2, EI3, GJ, m, Ip = 1.0, 9.0, 0.5, 1.0, 0.01
+    w = StaticProblem(ExactBeam.uniform(L, 60, EA=STIFF, GA=STIFF, GJ=GJ, EI2=EI2, EI3=EI3, m=m,
+                                        J=(Ip, 0.0, 0.0))).frequencies()
+    bl = np.array([1.87510407, 4.69409113])
+    expected = np.sort(np.concatenate([bl**2 * np.sqrt(EI2 / m), bl[:1] ** 2 * np.sqrt(EI3 / m),
+                                       (2 * np.arange(1, 3) - 1) * np.pi / 2 * np.sqrt(GJ / Ip)]) / L**2)
+    # the lowest five: flap 1, chord 1, torsion 1, flap 2, torsion 2
+    assert w[:5] == pytest.approx(expected, rel=1e-3)

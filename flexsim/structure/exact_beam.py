@@ -72,15 +72,17 @@ class ExactBeam:
     GJ: np.ndarray
     EI2: np.ndarray
     EI3: np.ndarray
+    m: np.ndarray | None = None  # kg/m per element (None: massless)
+    J: np.ndarray | None = None  # (n, 3) section inertia per length about e1 (polar), e2, e3 (kg m)
     root: np.ndarray = field(default_factory=lambda: np.zeros(3))
     frame: np.ndarray = field(default_factory=lambda: np.eye(3))
 
     @classmethod
     def uniform(cls, length: float, n_elements: int, EA: float, GA: float, GJ: float, EI2: float, EI3: float,
-                **kw) -> "ExactBeam":
+                m: float = 0.0, J=(0.0, 0.0, 0.0), **kw) -> "ExactBeam":
         one = np.ones(n_elements)
         return cls(np.linspace(0.0, length, n_elements + 1), EA * one, GA * one, GA * one, GJ * one, EI2 * one,
-                   EI3 * one, **kw)
+                   EI3 * one, m * one, np.tile(np.asarray(J, float), (n_elements, 1)), **kw)
 
     @property
     def n_elements(self) -> int:
@@ -154,6 +156,21 @@ class StaticProblem:
         self.grad = ca.gradient(U, self.x)
         self._r, self._h = r, h
         self.energy = ca.Function("exact_beam_energy", [self.x], [U])
+        # kinetic energy: consistent translational mass of the two-node element, rotary inertia with the
+        # mean of the nodes' material angular velocities, Omega = 2 conj(h) hdot / |h|^2 (vector part)
+        self.xdot = ca.SX.sym("xdot", 7 * n)
+        rd = [ca.DM.zeros(3)] + [self.xdot[7 * i:7 * i + 3] for i in range(n)]
+        hd = [ca.DM.zeros(4)] + [self.xdot[7 * i + 3:7 * i + 7] for i in range(n)]
+        om = [2 * quat_mul(conj(hi), hdi)[1:4] / ca.dot(hi, hi) for hi, hdi in zip(h, hd)]
+        T = 0
+        m = np.zeros(n) if beam.m is None else np.asarray(beam.m, float)
+        J = np.zeros((n, 3)) if beam.J is None else np.asarray(beam.J, float)
+        for e in range(n):
+            L = float(beam.s[e + 1] - beam.s[e])
+            T += m[e] * L / 6 * (ca.dot(rd[e], rd[e]) + ca.dot(rd[e], rd[e + 1]) + ca.dot(rd[e + 1], rd[e + 1]))
+            w = 0.5 * (om[e] + om[e + 1])
+            T += 0.5 * L * ca.bilin(ca.diag(ca.DM(J[e])), w, w)
+        self.T = T
 
     def _generalized(self, loads: list[PointLoad]):
         """Q(x): the generalized forces of the loads (virtual work of F on delta r and of M on the virtual
@@ -196,6 +213,17 @@ class StaticProblem:
             dlam = min(1.0 / steps, 1.5 * dlam)
         steps = taken
         return self._solution(x, steps)
+
+    def frequencies(self, x: np.ndarray | None = None) -> np.ndarray:
+        """Natural frequencies (rad/s, ascending) of small vibration about the equilibrium x (default the
+        undeformed beam): K v = omega^2 M v with K the Hessian of U and M that of T in the rates. The
+        quaternions' scale (the gauge) has no mass and is dropped, as are directions without mass."""
+        x = self.beam.reference() if x is None else x
+        K = np.asarray(ca.Function("K", [self.x], [ca.hessian(self.U, self.x)[0]])(x))
+        M = np.asarray(ca.Function("M", [self.x], [ca.hessian(self.T, self.xdot)[0]])(x))
+        mu = np.linalg.eigvals(np.linalg.solve(K, M)).real  # 1 / omega^2
+        mu = mu[mu > 1e-12 * mu.max()]
+        return np.sort(1.0 / np.sqrt(mu))
 
     @staticmethod
     def _newton(F, x, lam, tol, max_iter, energy):
