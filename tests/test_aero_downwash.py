@@ -128,3 +128,23 @@ def test_slender_body_only_on_a_fuselage(root, tmp_path):
     bad.write_text(text)
     with pytest.raises(SpecError, match="slender_body.* is only for a fuselage"):
         load_aircraft(bad)
+
+
+def test_the_wake_delay_acts_through_the_rigid_body_rates_only(root):
+    """The delay (eq. 3 of aero/downwash.py) is the only xdot in the wake: switching it off changes E(x) only in
+    the columns of the body velocities and rates, and there it adds pitch damping-like terms at the tailplane."""
+    path = root / "aircraft" / "generic_transport.toml"
+    models = [build_model(load_aircraft(path, {"downwash.lag": lag}), "qs") for lag in (True, False)]
+    lay = models[0].layout
+    x = np.zeros(lay.n)
+    x[lay.groups["V"]] = [240.0, 0.0, 4.0]
+    args = (x, np.zeros(len(models[0].controls)), np.zeros(models[0].n_wind), [0.46, 1.6667, 9.81])
+    dE = np.array(models[0].functions.dae()(*args)[0]) - np.array(models[1].functions.dae()(*args)[0])
+    rigid = np.concatenate([np.atleast_1d(lay.groups[k]).ravel() for k in ("V", "omega")])
+    others = np.setdiff1d(np.arange(lay.n), rigid)
+    assert np.abs(dE[:, others]).max() == 0.0
+    w_dot = np.atleast_1d(lay.groups["V"]).ravel()[2]
+    pitch = np.atleast_1d(lay.groups["omega"]).ravel()[1]
+    # E xdot = f: a downward acceleration of the body (w' > 0) raises alpha; the tail, still in the older and
+    # weaker downwash, lifts more: a nose-down moment, i.e. dM/dw' < 0 in f, +dE in the pitch row
+    assert dE[pitch, w_dot] > 0
