@@ -259,8 +259,10 @@ def test_rigid_centre_section_is_the_limit_of_a_stiff_one(root, tmp_path):
     coordinates, the shipped file) and as short beams of EI = GJ = 1e6 N m^2 (clamped frequencies 614 and
     2690 Hz) flutter at the same speed and frequency. With quasi-steady strips the stiff beams get a spurious
     root at about 14,000 rad/s (k ~ 270), unstable from the lowest speed; the rigid surfaces have none, and QS
-    flutter (wing bending) is the same for both. A method check, run on case a in the apex reading (a clean
-    body-freedom crossing near 42 m/s, QS bending flutter near 51 m/s) over four speeds that bracket both."""
+    flutter (51.1 m/s, 21.2 rad/s) is the same for both. A method check, run on case a in the apex reading (a
+    clean body-freedom crossing near 42 m/s with US) over four speeds that bracket both crossings (the crossings
+    are refined; the name a mode gets from its track depends on where the grid starts, so the test compares the
+    eigenvector's name at the crossing, mode_at_flutter)."""
     text = (f'title = "centre section"\naircraft = "{(root / "aircraft" / "flying_wing.toml").as_posix()}"\n')
     for label, extra in (("rigid centre", {}),
                          ("stiff centre", {f"component.centre_{s}.{k}": 1 for s in ("right", "left")
@@ -279,5 +281,7 @@ def test_rigid_centre_section_is_the_limit_of_a_stiff_one(root, tmp_path):
     assert rigid["frequency_rad_s"] == pytest.approx(beams["frequency_rad_s"], rel=1e-4)
     assert "unstable already" in e[("stiff centre", "QS")]["note"]  # the spurious stiff-beam root
     qs = e[("rigid centre", "QS")]
-    assert "unstable already" not in (qs["note"] or "") and qs["mode"] == "wing sym bending 1", qs
+    assert "unstable already" not in (qs["note"] or ""), qs["note"]
     assert qs["speed_m_s"] == pytest.approx(e[("stiff centre", "QS")]["speed_m_s"], rel=1e-4)
+    assert qs["frequency_rad_s"] == pytest.approx(e[("stiff centre", "QS")]["frequency_rad_s"], rel=1e-4)
+    assert qs["mode_at_flutter"] == e[("stiff centre", "QS")]["mode_at_flutter"]
