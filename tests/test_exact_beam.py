@@ -102,3 +102,32 @@ def test_small_vibration_gives_the_uniform_cantilevers_frequencies():
                                        (2 * np.arange(1, 3) - 1) * np.pi / 2 * np.sqrt(GJ / Ip)]) / L**2)
     # the lowest five: flap 1, chord 1, torsion 1, flap 2, torsion 2
     assert w[:5] == pytest.approx(expected, rel=1e-3)
+
+
+def test_a_hale_wing_bent_up_by_a_tip_load_couples_torsion_and_chordwise_bending():
+    """The structural half of the trend of Patil, Hodges & Cesnik (J. Aircraft 38(1), 2001; their 16 m wing:
+    EI_flap 2e4, EI_chord 4e6, GJ 1e4 N m^2, 0.75 kg/m, 0.1 kg m): as a tip load bends the wing up, torsion and
+    chordwise bending couple; the torsion-led branch falls and the chord-led one rises. flexsim (32 elements):
+    4.94 / 5.04 Hz undeformed, 3.19 / 6.64 Hz at 8.5 % of the span tip deflection, 1.64 / 7.28 Hz at 24 %; the
+    flapwise frequencies move by under 5 %."""
+    n = 32
+    P = StaticProblem(ExactBeam.uniform(16.0, n, EA=1e9, GA=1e9, GJ=1e4, EI2=2e4, EI3=4e6, m=0.75,
+                                        J=(0.1, 1e-4, 0.1)))
+    x, low, high, flap1, tips = None, [], [], [], []
+    for F in (0.0, 20.0, 60.0):
+        if F > 0:
+            sol = P.solve([PointLoad(n, force=np.array([0.0, 0.0, F]))], steps=3, x0=x)
+            x, tip = sol.state, sol.positions[-1][2]
+        else:
+            tip = 0.0
+        w, E = P.modes(x)
+        pair = np.sort(np.argsort(-(E[:6, 3] + E[:6, 5]))[:2])  # most torsion + chordwise bending energy
+        low.append(w[pair[0]])
+        high.append(w[pair[1]])
+        flap1.append(w[0])
+        tips.append(tip / 16.0)
+    assert tips[-1] == pytest.approx(0.241, abs=0.005)
+    assert low[0] == pytest.approx(np.pi / 2 * np.sqrt(1e4 / 0.1) / 16.0, rel=2e-3)  # undeformed: pure torsion
+    assert low[0] > low[1] > low[2] and low[2] < 0.4 * low[0]
+    assert high[0] < high[1] < high[2] and high[2] > 1.4 * high[0]
+    assert max(flap1) < 1.05 * min(flap1)

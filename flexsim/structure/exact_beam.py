@@ -123,6 +123,7 @@ class StaticSolution:
     rotations: np.ndarray  # (n + 1, 3, 3) section axes, columns e1, e2, e3
     max_element_rotation: float
     load_steps: int
+    state: np.ndarray  # the unknowns (StaticProblem.x): a start for the next solve, the point of frequencies()
 
 
 class StaticProblem:
@@ -139,6 +140,7 @@ class StaticProblem:
         h = [h0] + [self.x[7 * i + 3:7 * i + 7] for i in range(n)]
         U = 0
         e1 = ca.DM([1.0, 0.0, 0.0])
+        strains = []
         for e in range(n):
             L = float(beam.s[e + 1] - beam.s[e])
             rel = quat_mul(conj(h[e]), h[e + 1])
@@ -150,10 +152,13 @@ class StaticProblem:
             Sf = ca.diag(ca.DM([beam.EA[e], beam.GA2[e], beam.GA3[e]]))
             Sm = ca.diag(ca.DM([beam.GJ[e], beam.EI2[e], beam.EI3[e]]))
             U += 0.5 * L * (ca.bilin(Sf, gamma, gamma) + ca.bilin(Sm, kappa, kappa))
+            strains.append(ca.vertcat(gamma, kappa))
         k_g = gauge if gauge is not None else float(np.max(beam.EI2) / np.min(np.diff(beam.s)))
         U += 0.5 * k_g * sum((ca.dot(hi, hi) - 1) ** 2 for hi in h[1:])
         self.U = U
         self.grad = ca.gradient(U, self.x)
+        eps = ca.vertcat(*strains)  # (6 n): gamma_1..3, kappa_1..3 of each element
+        self._strain_jacobian = ca.Function("exact_beam_strains", [self.x], [ca.jacobian(eps, self.x)])
         self._r, self._h = r, h
         self.energy = ca.Function("exact_beam_energy", [self.x], [U])
         # kinetic energy: consistent translational mass of the two-node element, rotary inertia with the
@@ -214,6 +219,26 @@ class StaticProblem:
         steps = taken
         return self._solution(x, steps)
 
+    def modes(self, x: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Natural frequencies (rad/s, ascending) about the equilibrium x and each mode's share of strain
+        energy (n_modes, 6) in extension, shear 2, shear 3, torsion, bending about e2 (flap), bending about e3
+        (chord): what the mode is, whatever the deformation has mixed."""
+        x = self.beam.reference() if x is None else x
+        K = np.asarray(ca.Function("K", [self.x], [ca.hessian(self.U, self.x)[0]])(x))
+        M = np.asarray(ca.Function("M", [self.x], [ca.hessian(self.T, self.xdot)[0]])(x))
+        mu, V = np.linalg.eig(np.linalg.solve(K, M))  # mu = 1 / omega^2
+        mu, V = mu.real, V.real
+        keep = mu > 1e-12 * mu.max()
+        mu, V = mu[keep], V[:, keep]
+        order = np.argsort(-mu)
+        mu, V = mu[order], V[:, order]
+        D = np.asarray(self._strain_jacobian(x)) @ V  # strain increments (6 n, modes)
+        b = self.beam
+        L = np.diff(b.s)
+        S = np.column_stack([b.EA, b.GA2, b.GA3, b.GJ, b.EI2, b.EI3]) * L[:, None]  # (n, 6)
+        energy = (S[:, :, None] * D.reshape(b.n_elements, 6, -1) ** 2).sum(axis=0).T  # (modes, 6)
+        return 1.0 / np.sqrt(mu), energy / energy.sum(axis=1, keepdims=True)
+
     def frequencies(self, x: np.ndarray | None = None) -> np.ndarray:
         """Natural frequencies (rad/s, ascending) of small vibration about the equilibrium x (default the
         undeformed beam): K v = omega^2 M v with K the Hessian of U and M that of T in the rates. The
@@ -259,4 +284,4 @@ class StaticProblem:
         if worst > MAX_ELEMENT_ROTATION:
             raise ArithmeticError(f"exact beam: an element rotates by {worst:.3g} rad (more than "
                                   f"{MAX_ELEMENT_ROTATION}): use more elements")
-        return StaticSolution(pos, rots, worst, steps)
+        return StaticSolution(pos, rots, worst, steps, x.copy())
