@@ -81,12 +81,10 @@ class SectionTable(_Strict):
     cla: float = Field(default=2 * np.pi, gt=0, le=20)
 
 
-class GustTable(_Strict):
-    """Discrete 1-cos gusts, one run per gradient H (m); amplitude U_ds (m/s, true airspeed) given, or sized
-    per CS 25.341 from the flight-profile alleviation factor fg (or z_mo, mlw_mtow, mzfw_mtow)."""
+class GustSizing(_Strict):
+    """The amplitude U_ds (m/s TAS) of 1-cos gusts, given or sized per CS 25.341 from the flight-profile
+    alleviation factor fg (or z_mo, mlw_mtow, mzfw_mtow), and where the gusts start (m ahead of the nose)."""
 
-    direction: Literal["vertical", "lateral"] = "vertical"
-    H: list[Annotated[float, Field(ge=9.0, le=107.0)]] = Field(min_length=1, max_length=100)
     amplitude: float | None = Field(default=None, gt=0, le=100)
     fg: float | None = Field(default=None, gt=0, le=1)
     z_mo: float | None = Field(default=None, gt=0)
@@ -99,6 +97,14 @@ class GustTable(_Strict):
         if self.amplitude is None and self.fg is None and None in (self.z_mo, self.mlw_mtow, self.mzfw_mtow):
             raise ValueError("give the gust amplitude, or fg, or z_mo, mlw_mtow and mzfw_mtow for CS 25.341 sizing")
         return self
+
+
+class GustTable(GustSizing):
+    """Discrete 1-cos gusts, one run per gradient H (m); amplitude U_ds (m/s, true airspeed) given, or sized
+    per CS 25.341 from the flight-profile alleviation factor fg (or z_mo, mlw_mtow, mzfw_mtow)."""
+
+    direction: Literal["vertical", "lateral"] = "vertical"
+    H: list[Annotated[float, Field(ge=9.0, le=107.0)]] = Field(min_length=1, max_length=100)
 
 
 class TurbulenceTable(_Strict):
@@ -320,7 +326,6 @@ class TimeStep(StepBase, AeroKeys, TrimKeys, ViewKeys, NeedsSpeeds, MarchKeys):
                                                   "(exponential, exact linear part) or `cvodes` (adaptive BDF, `rtol`)")
 
 
-
 class LinearizeStep(StepBase, AeroKeys, TrimKeys, NeedsSpeeds):
     """Linear models written as .npz and .mat (A, B, C, D and the names) for the views, speeds and altitudes."""
 
@@ -344,7 +349,7 @@ LOAD_QUANTITIES = ("load_factor", "root_shear", "root_bending", "root_torsion", 
 H_MIN, H_MAX = 9.14, 106.7  # m, CS 25.341(a)(2): gust gradients from 30 to 350 ft
 
 
-class LoadsGustTable(_Strict):
+class LoadsGustTable(GustSizing):
     """The 1-cos gust family of a loads envelope (CS 25.341(a)): gradients H (m) given, or n_H evenly spaced from
     9.14 to 106.7 m; positive and/or negative gusts; amplitude U_ds (m/s TAS) given, or sized per CS 25.341 at
     each altitude from fg (or z_mo, mlw_mtow, mzfw_mtow)."""
@@ -354,17 +359,9 @@ class LoadsGustTable(_Strict):
     n_H: int = Field(default=10, ge=1, le=1000)
     senses: list[Literal["positive", "negative"]] = Field(default=["positive", "negative"], min_length=1,
                                                           max_length=2)
-    amplitude: float | None = Field(default=None, gt=0, le=100)
-    fg: float | None = Field(default=None, gt=0, le=1)
-    z_mo: float | None = Field(default=None, gt=0)
-    mlw_mtow: float | None = Field(default=None, gt=0, le=1)
-    mzfw_mtow: float | None = Field(default=None, gt=0, le=1)
-    start_distance: float = Field(default=20.0, ge=0, le=1e5)
 
     @model_validator(mode="after")
-    def _sizing(self):
-        if self.amplitude is None and self.fg is None and None in (self.z_mo, self.mlw_mtow, self.mzfw_mtow):
-            raise ValueError("give the gust amplitude, or fg, or z_mo, mlw_mtow and mzfw_mtow for CS 25.341 sizing")
+    def _senses(self):
         if len(set(self.senses)) != len(self.senses):
             raise ValueError("senses must not repeat")
         return self
