@@ -131,3 +131,32 @@ def test_a_hale_wing_bent_up_by_a_tip_load_couples_torsion_and_chordwise_bending
     assert low[0] > low[1] > low[2] and low[2] < 0.4 * low[0]
     assert high[0] < high[1] < high[2] and high[2] > 1.4 * high[0]
     assert max(flap1) < 1.05 * min(flap1)
+
+
+def follower_elastica(p: float) -> tuple[float, float, float]:
+    """Tip deflection, shortening (over L) and tip slope of a cantilever whose tip force stays normal to the
+    tip section, p = P L^2 / EI: EI theta'' = -P cos(theta - theta_L), theta(0) = 0, theta'(L) = 0 and
+    theta(L) = theta_L (solved here by shooting on theta'(0) and theta_L)."""
+    from scipy.optimize import fsolve
+
+    def end(k0, thL):
+        def rhs(s, y):
+            th, k, x, z = y
+            return [k, -p * np.cos(th - thL), np.cos(th), np.sin(th)]
+        return solve_ivp(rhs, (0, 1), [0, k0, 0, 0], rtol=1e-12, atol=1e-13).y[:, -1]
+
+    k0, thL = fsolve(lambda v: [end(*v)[1], end(*v)[0] - v[1]], [p, p / 2], xtol=1e-13)
+    th, k, x, z = end(k0, thL)
+    return z, 1.0 - x, thL
+
+
+@pytest.mark.parametrize("p", [1.0, 3.0])
+def test_follower_tip_force_gives_the_follower_elastica(problem, p):
+    sol = problem.solve([PointLoad(N, force=np.array([0.0, 0.0, p * EI / L**2]), follower=True)], steps=2 * int(p))
+    across, along, slope = follower_elastica(p)
+    tip = sol.positions[-1]
+    assert tip[2] == pytest.approx(across * L, rel=5e-3)
+    assert L - tip[0] == pytest.approx(along * L, rel=5e-3)
+    e1 = sol.rotations[-1][:, 0]  # the tip section's axis: its slope is the elastica's
+    assert np.arctan2(e1[2], e1[0]) == pytest.approx(slope, rel=5e-3)
+    assert across > elastica(p)[0]  # the follower force bends the beam further than the dead one
