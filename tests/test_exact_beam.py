@@ -160,3 +160,21 @@ def test_follower_tip_force_gives_the_follower_elastica(problem, p):
     e1 = sol.rotations[-1][:, 0]  # the tip section's axis: its slope is the elastica's
     assert np.arctan2(e1[2], e1[0]) == pytest.approx(slope, rel=5e-3)
     assert across > elastica(p)[0]  # the follower force bends the beam further than the dead one
+
+
+def test_the_goland_wing_from_its_aircraft_file_vibrates_as_the_modal_beam(root):
+    """Same station data, two structure builders: the exact beam of aircraft/goland_wing.toml (40 elements,
+    bending-torsion coupled by the 0.183 m c.g. offset) against the modal component (4 x 4 eigenfunctions):
+    7.665 / 15.25 / 38.8 Hz, within 0.05 % for the first two modes and 0.3 % for the third."""
+    from flexsim.spec import load_aircraft
+    from flexsim.structure.assembly import build_component, clamped_frequencies
+
+    spec = load_aircraft(root / "aircraft" / "goland_wing.toml")
+    c = spec.components[0]
+    modal = clamped_frequencies(build_component(c, spec))[:3]
+    exact = StaticProblem(ExactBeam.from_component(c, 40)).frequencies()[:3]
+    assert exact[:2] == pytest.approx(modal[:2], rel=5e-4)
+    assert exact[2] == pytest.approx(modal[2], rel=3e-3)
+    uncoupled = StaticProblem(ExactBeam.from_component(c, 40)).beam
+    uncoupled.cg_offset = None  # without the offset the first torsion frequency changes: the coupling is real
+    assert StaticProblem(uncoupled).frequencies()[1] != pytest.approx(exact[1], rel=1e-2)

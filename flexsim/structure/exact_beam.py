@@ -73,7 +73,8 @@ class ExactBeam:
     EI2: np.ndarray
     EI3: np.ndarray
     m: np.ndarray | None = None  # kg/m per element (None: massless)
-    J: np.ndarray | None = None  # (n, 3) section inertia per length about e1 (polar), e2, e3 (kg m)
+    J: np.ndarray | None = None  # (n, 3) section inertia per length about e1 (polar, about the beam's axis), e2, e3
+    cg_offset: np.ndarray | None = None  # m per element: section centre of mass behind the axis (along -e2)
     root: np.ndarray = field(default_factory=lambda: np.zeros(3))
     frame: np.ndarray = field(default_factory=lambda: np.eye(3))
 
@@ -83,6 +84,25 @@ class ExactBeam:
         one = np.ones(n_elements)
         return cls(np.linspace(0.0, length, n_elements + 1), EA * one, GA * one, GA * one, GJ * one, EI2 * one,
                    EI3 * one, m * one, np.tile(np.asarray(J, float), (n_elements, 1)), **kw)
+
+    @classmethod
+    def from_component(cls, c, n_elements: int, stiff: float = 1e6) -> "ExactBeam":
+        """The beam of an aircraft file's component (flexsim.spec.types.Component), in its own section axes
+        (e1 span, e2 forward chord, e3 = e1 x e2), from the same station data as the modal beam, sampled at
+        element midpoints: EI_flap about e2, EI_chord about e3 (``stiff`` x EI_flap where the file has none: a
+        component without chordwise shapes is rigid in plane), GJ, m, I_theta about the elastic axis (polar),
+        cg_offset. Axial and shear stiffness ``stiff`` x max EI / L^2 (inextensible, shear-rigid), as the modal
+        beam; section rotary inertia in bending neglected, as there."""
+        from .assembly import interpolate_stations
+
+        length = c.stations[-1].s
+        s = np.linspace(0.0, length, n_elements + 1)
+        mid = interpolate_stations(c, 0.5 * (s[:-1] + s[1:]))
+        EI2 = mid["EI_flap"]
+        EI3 = np.where(mid["EI_chord"] > 0, mid["EI_chord"], stiff * EI2.max())
+        axial = np.full(n_elements, stiff * max(EI2.max(), mid["GJ"].max()) / length**2)
+        J = np.column_stack([mid["I_theta"], np.zeros(n_elements), np.zeros(n_elements)])
+        return cls(s, axial, axial, axial, mid["GJ"], EI2, EI3, mid["m"], J, mid["cg_offset"])
 
     @property
     def n_elements(self) -> int:
@@ -170,11 +190,16 @@ class StaticProblem:
         T = 0
         m = np.zeros(n) if beam.m is None else np.asarray(beam.m, float)
         J = np.zeros((n, 3)) if beam.J is None else np.asarray(beam.J, float)
+        d_cg = np.zeros(n) if beam.cg_offset is None else np.asarray(beam.cg_offset, float)
         for e in range(n):
             L = float(beam.s[e + 1] - beam.s[e])
             T += m[e] * L / 6 * (ca.dot(rd[e], rd[e]) + ca.dot(rd[e], rd[e + 1]) + ca.dot(rd[e + 1], rd[e + 1]))
             w = 0.5 * (om[e] + om[e + 1])
             T += 0.5 * L * ca.bilin(ca.diag(ca.DM(J[e])), w, w)
+            if d_cg[e]:  # m |rdot + C (Omega x d)|^2 / 2: the cross term (the m d^2 part is in J about the axis)
+                Cm = rotation(0.5 * (h[e] / ca.norm_2(h[e]) + h[e + 1] / ca.norm_2(h[e + 1])))
+                d = ca.DM([0.0, -d_cg[e], 0.0])
+                T += m[e] * L * ca.dot(0.5 * (rd[e] + rd[e + 1]), ca.mtimes(Cm, ca.cross(w, d)))
         self.T = T
 
     def _generalized(self, loads: list[PointLoad]):
