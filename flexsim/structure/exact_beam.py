@@ -201,6 +201,7 @@ class StaticProblem:
                 d = ca.DM([0.0, -d_cg[e], 0.0])
                 T += m[e] * L * ca.dot(0.5 * (rd[e] + rd[e + 1]), ca.mtimes(Cm, ca.cross(w, d)))
         self.T = T
+        self._KM: ca.Function | None = None
 
     def _generalized(self, loads: list[PointLoad]):
         """Q(x): the generalized forces of the loads (virtual work of F on delta r and of M on the virtual
@@ -249,8 +250,10 @@ class StaticProblem:
         energy (n_modes, 6) in extension, shear 2, shear 3, torsion, bending about e2 (flap), bending about e3
         (chord): what the mode is, whatever the deformation has mixed."""
         x = self.beam.reference() if x is None else x
-        K = np.asarray(ca.Function("K", [self.x], [ca.hessian(self.U, self.x)[0]])(x))
-        M = np.asarray(ca.Function("M", [self.x], [ca.hessian(self.T, self.xdot)[0]])(x))
+        if self._KM is None:  # the Hessians, built once per problem
+            self._KM = ca.Function("exact_beam_KM", [self.x], [ca.hessian(self.U, self.x)[0],
+                                                              ca.hessian(self.T, self.xdot)[0]])
+        K, M = (np.asarray(A) for A in self._KM(x))
         mu, V = np.linalg.eig(np.linalg.solve(K, M))  # mu = 1 / omega^2
         mu, V = mu.real, V.real
         keep = mu > 1e-12 * mu.max()
@@ -268,12 +271,7 @@ class StaticProblem:
         """Natural frequencies (rad/s, ascending) of small vibration about the equilibrium x (default the
         undeformed beam): K v = omega^2 M v with K the Hessian of U and M that of T in the rates. The
         quaternions' scale (the gauge) has no mass and is dropped, as are directions without mass."""
-        x = self.beam.reference() if x is None else x
-        K = np.asarray(ca.Function("K", [self.x], [ca.hessian(self.U, self.x)[0]])(x))
-        M = np.asarray(ca.Function("M", [self.x], [ca.hessian(self.T, self.xdot)[0]])(x))
-        mu = np.linalg.eigvals(np.linalg.solve(K, M)).real  # 1 / omega^2
-        mu = mu[mu > 1e-12 * mu.max()]
-        return np.sort(1.0 / np.sqrt(mu))
+        return self.modes(x)[0]
 
     @staticmethod
     def _newton(F, x, lam, tol, max_iter, energy):
