@@ -303,8 +303,7 @@ def build_model(spec: AircraftSpec, aero: str = "qs", n_peters: int = 6, apparen
     if bodies:
         from ..aero.slender_body import body_points
 
-        body_wind = ca.sum2(ca.reshape(wind, 3, n_strip)) / n_strip if n_strip else ca.DM.zeros(3)
-        body_wind = ca.mtimes(Cbi, body_wind)
+        body_wind = _mean_wind_body(wind, n_strip, Cbi)
         for ci, cs in bodies:
             bp = body_points(cs.component.slender_body)
             name = cs.component.name
@@ -327,8 +326,7 @@ def build_model(spec: AircraftSpec, aero: str = "qs", n_peters: int = 6, apparen
 
     # ---------- body drag ----------
     if spec.body_drag_area > 0:
-        mean_wind = ca.sum2(ca.reshape(wind, 3, n_strip)) / n_strip if n_strip else ca.DM.zeros(3)
-        vb = V - ca.mtimes(Cbi, mean_wind)
+        vb = V - _mean_wind_body(wind, n_strip, Cbi)
         loads.F += -0.5 * rho * spec.body_drag_area * ca.sqrt(ca.dot(vb, vb) + 1e-6) * vb  # smooth at rest
 
     # ---------- Lagrange's equations in quasi-coordinates ----------
@@ -369,6 +367,14 @@ def build_model(spec: AircraftSpec, aero: str = "qs", n_peters: int = 6, apparen
 
     model.description = describe(model)
     return model
+
+
+def _mean_wind_body(wind, n_strip: int, Cbi):
+    """The mean of the strips' inertial winds in body axes: the wind of parts without strips (body drag,
+    slender bodies, the aircraft's airspeed output)."""
+    mean = ca.sum2(ca.reshape(wind, 3, n_strip)) / n_strip if n_strip else ca.DM.zeros(3)
+    return ca.mtimes(Cbi, mean)
+
 
 def _section_flow(vrel, e2d, ud, delta_alpha):
     """(Ut, wn, |U|, alpha_qs) of a strip from the air velocity relative to its 3/4-chord point: |U| regularized by
@@ -489,8 +495,7 @@ def _outputs(st: AircraftStructure, x, xdot, layout, ms: MassSet, g_b, load_sets
         exprs += [tip_d, tip_t, ca.dot(F, u_b), ca.dot(M, ca.cross(e1, u_b)), ca.dot(M, ca.cross(_dm(cs.frame[:, 1]), u_b))]
     ext = sum((ld.F for ld in load_sets), ca.SX.zeros(3))
     weight = float(ms.m.sum()) * ca.norm_2(g_b)
-    mean_wind = ca.sum2(ca.reshape(wind, 3, n_strip)) / n_strip if n_strip else ca.DM.zeros(3)
-    va = V - ca.mtimes(Cbi, mean_wind)
+    va = V - _mean_wind_body(wind, n_strip, Cbi)
     names += [Output(k, k, UNITS[k]) for k in AIRCRAFT_OUTPUTS]
     speed = ca.sqrt(ca.dot(va, va) + 1e-6)
     exprs += [ca.if_else(weight > 0, -ext[2] / ca.fmax(weight, 1e-300), 0.0), ca.atan2(va[2], va[0]),
