@@ -466,7 +466,7 @@ class TrimSolver:
         if lsq:
             big = np.full(self.n_dyn, np.inf)
             z0, lb, ub = np.concatenate([z0, np.zeros(self.n_dyn)]), np.concatenate([lb, -big]), np.concatenate([ub, big])
-        iterations = 0
+        iterations, polished = 0, False
         for _ in range(3):  # a warm restart polishes what the quasi-Newton iteration left at 'acceptable'
             sol = solver(x0=z0, lbx=lb, ubx=ub, lbg=-g_lim, ubg=g_lim, p=np.concatenate([par, sc]))
             stats = solver.stats()
@@ -476,9 +476,21 @@ class TrimSolver:
             res = self._residual(z, par, sc, kin_scale)
             if res <= tol or not np.all(np.isfinite(z_all)):
                 break
+            if stats.get("return_status") == "Maximum_Iterations_Exceeded":
+                # out of iterations, not stalled at 'acceptable': near a solution the dual infeasibility of the
+                # regularization can keep the quasi-Newton iteration going for all of max_iter twice more (the
+                # flying wing's first trims: 600 iterations, 13 s of CPU, then Gauss-Newton finished them);
+                # Gauss-Newton from here (quadratic near the solution) first, the restarts only if it fails
+                found = self._newton(np.clip(z, lb[: self.n_z], ub[: self.n_z]), lb[: self.n_z], ub[: self.n_z],
+                                     par, sc, kin_scale, tol, max_iter=20)
+                if found is not None:
+                    z, res, polished = found[0], self._residual(found[0], par, sc, kin_scale), True
+                    break
             z0 = z_all
         lb, ub = lb[: self.n_z], ub[: self.n_z]
-        if res > tol and np.all(np.isfinite(z)):
+        if polished:
+            stats = dict(stats, return_status=str(stats.get("return_status", "")) + " + Gauss-Newton polish")
+        elif res > tol and np.all(np.isfinite(z)):
             # IPOPT's least-squares form can stall near 1e-7 (limited-memory Hessian, equations that hold by
             # symmetry, e.g. an aircraft without a rudder): Gauss-Newton from there converges quadratically
             found = self._newton(np.clip(z, lb, ub), lb, ub, par, sc, kin_scale, tol, max_iter=20)

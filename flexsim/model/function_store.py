@@ -62,7 +62,10 @@ class FunctionStore:
     def for_expressions(cls, inputs: list, outputs: list, source: object, **kw) -> "FunctionStore":
         """The store of a model whose symbolic content is ``outputs`` (SX expressions of the symbols ``inputs``)
         and whose functions are derived by the code of ``source`` (a module or class). If the content cannot be
-        serialized (an expression with other free symbols), the store is off."""
+        serialized (an expression with other free symbols), the store is off; so it is when turned off
+        ($FLEXSIM_FUNCTION_STORE=0, ``enabled=False``), without the content serialized for a key nobody reads."""
+        if not kw.get("enabled", os.environ.get(ENV, "1") != "0"):
+            return cls("", enabled=False)
         h = hashlib.sha256()
         h.update(ca.__version__.encode())
         h.update(inspect.getsource(source).encode())
