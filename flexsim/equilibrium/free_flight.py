@@ -479,7 +479,7 @@ class TrimSolver:
             if stats.get("return_status") == "Maximum_Iterations_Exceeded":
                 # out of iterations, not stalled at 'acceptable': near a solution the dual infeasibility of the
                 # regularization can keep the quasi-Newton iteration going for all of max_iter twice more (the
-                # flying wing's first trims: 600 iterations, 13 s of CPU, then Gauss-Newton finished them);
+                # flying wing's first trims: 600 iterations, 16-19 s of CPU, then Gauss-Newton finished them);
                 # Gauss-Newton from here (quadratic near the solution) first, the restarts only if it fails
                 found = self._newton(np.clip(z, lb[: self.n_z], ub[: self.n_z]), lb[: self.n_z], ub[: self.n_z],
                                      par, sc, kin_scale, tol, max_iter=20)
