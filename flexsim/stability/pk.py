@@ -24,7 +24,7 @@ import scipy.linalg as sla
 from ..errors import AnalysisError
 from ..linear.frequency import FrequencyDomainModel
 from ..numerics import bracketed_root, linear_algebra
-from . import tracking
+from . import certified_roots, tracking
 from .modes import Mode
 from .sweep import NEUTRAL_RTOL, ROUNDOFF
 
@@ -32,6 +32,7 @@ K_TOL = 1e-6
 K_ZERO = 1e-7  # below this a root is treated as aperiodic (C(0) = 1)
 RELAX_AT = (8, 40, 100)  # iterations after which the fixed-point step is halved
 SECANT_MAX = 10.0  # a secant step may be at most this many fixed-point steps
+CERTIFY_STATES = 32  # from this many states on, roots are followed from eigenbases where certified (solve_modes)
 
 
 @dataclass
@@ -66,13 +67,24 @@ class Roots:
     iterations: np.ndarray
     converged: np.ndarray
     sign: np.ndarray
+    bases: certified_roots.Bases | None = None  # the modes' last full eigenbases (certified_roots.py)
 
 
-def _eig_each(E: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Eigenpairs of E_i^-1 J_i for a stack of pencils (unit-norm vectors); QZ one by one if an E_i is singular."""
+def _state_matrices(E: np.ndarray, J: np.ndarray) -> np.ndarray | None:
+    """E_i^-1 J_i for a stack of pencils, or None if an E_i is singular (or the solve overflows)."""
     try:
         with np.errstate(all="raise"):
-            w, v = np.linalg.eig(np.linalg.solve(E, J))
+            return np.linalg.solve(E, J)
+    except (np.linalg.LinAlgError, FloatingPointError):
+        return None
+
+
+def _eig_each(E: np.ndarray, J: np.ndarray, A: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+    """Eigenpairs of A_i = E_i^-1 J_i (given, or solved here) for a stack of pencils (unit-norm vectors); QZ one
+    by one if an E_i is singular."""
+    try:
+        with np.errstate(all="raise"):
+            w, v = np.linalg.eig(np.linalg.solve(E, J) if A is None else A)
     except (np.linalg.LinAlgError, FloatingPointError):
         with linear_algebra("the p-k eigenproblem (QZ)"):
             pairs = [sla.eig(Ji, Ei) for Ei, Ji in zip(E, J)]
@@ -81,16 +93,22 @@ def _eig_each(E: np.ndarray, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
 
 
 def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.ndarray, v_start: np.ndarray,
-                omega_start: np.ndarray | None = None, max_iter: int = 200) -> Roots:
+                omega_start: np.ndarray | None = None, max_iter: int = 200,
+                bases: certified_roots.Bases | None = None) -> Roots:
     """Converge the p-k roots that continue (p_start (m,), v_start (n, m)) at speed V, from the frequencies
     omega_start (default |Im p_start|).
 
     Fixed-point iteration on omega (Steele's "lining up"), accelerated by secant steps on its residual for the
     first iterations, then plain and under-relaxed so that heavily damped modes, where the plain iteration
-    oscillates, converge too."""
+    oscillates, converge too. Each mode's root is the one the tracker picks among its pencil's roots; from
+    CERTIFY_STATES states on it is followed from the mode's last full eigenbasis (``bases``, kept in the result
+    for the next speed) where that is certified to give the same root (certified_roots.py), else the full
+    eigenproblem is solved."""
     W = fd.linear.mass_metric
     p, v = np.array(p_start, complex), np.array(v_start, complex)
     m = p.size
+    if bases is None and v.shape[0] >= CERTIFY_STATES:
+        bases = certified_roots.Bases.empty(m, v.shape[0])
     omega = np.abs(p.imag) if omega_start is None else np.array(omega_start, float)
     relax = np.ones(m)
     k, wmax = np.zeros(m), np.zeros(m)
@@ -101,12 +119,27 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
         om = omega[active]
         periodic = om * b_ref / V > K_ZERO
         E, J = fd.pair_each(np.where(periodic, om, 0.0))  # the aperiodic ones at omega = 0 (C(0) = 1)
-        w, vv = _eig_each(E, J)
-        cand = (w.imag >= -1e-12) | ~(p[active].imag > 0)[:, None]
-        j = tracking.follow_each(p[active], v[:, active], w, vv, W, cand)
-        rows = np.arange(active.size)
-        p[active], v[:, active] = w[rows, j], vv[rows, :, j].T
-        wmax[active] = np.abs(w).max(axis=1, initial=0.0)
+        p_ref, v_ref = p[active], v[:, active]
+        osc = p_ref.imag > 0
+        A = _state_matrices(E, J) if bases is not None else None
+        full = np.ones(active.size, bool)
+        if A is not None and bases.known[active].any():
+            have = np.flatnonzero(bases.known[active])
+            f = certified_roots.follow(A[have], bases, active[have], p_ref[have], v_ref[:, have], W, osc[have])
+            got = have[f.certified]
+            p[active[got]], v[:, active[got]] = f.p[f.certified], f.v[:, f.certified]
+            wmax[active[got]] = f.wmax[f.certified]
+            full[got] = False
+        rest = np.flatnonzero(full)
+        if rest.size:
+            w, vv = _eig_each(E[rest], J[rest], None if A is None else A[rest])
+            cand = (w.imag >= -1e-12) | ~osc[rest][:, None]
+            j = tracking.follow_each(p_ref[rest], v_ref[:, rest], w, vv, W, cand)
+            rows = np.arange(rest.size)
+            p[active[rest]], v[:, active[rest]] = w[rows, j], vv[rows, :, j].T
+            wmax[active[rest]] = np.abs(w).max(axis=1, initial=0.0)
+            if bases is not None:
+                bases.set(active[rest], vv, j, None if A is None else A[rest])
         target = np.abs(p[active].imag)
         conv = np.abs(target - om) * b_ref / V < K_TOL
         done = active[conv]
@@ -133,7 +166,7 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
     k[active] = omega[active] * b_ref / V
     band = NEUTRAL_RTOL * np.abs(p) + ROUNDOFF * wmax
     sign = np.where(p.real < -band, -1, np.where(p.real > band, 1, 0))
-    return Roots(p, v, k, its, ok, sign)
+    return Roots(p, v, k, its, ok, sign, bases)
 
 
 def pk_method(fd_of: Callable[[float], FrequencyDomainModel], speeds, start_roots: list[tuple[complex, np.ndarray]],
@@ -152,6 +185,7 @@ def pk_method(fd_of: Callable[[float], FrequencyDomainModel], speeds, start_root
     vecs = []
     p_cur = np.array([p for p, _ in start_roots], complex)
     v_cur = np.column_stack([v for _, v in start_roots]) if nm else np.zeros((0, 0))
+    bases = None
     for i, V in enumerate(speeds):
         if not nm:
             break
@@ -163,7 +197,8 @@ def pk_method(fd_of: Callable[[float], FrequencyDomainModel], speeds, start_root
             L = [np.prod([(V - x[b]) / (x[a] - x[b]) for b in range(3) if b != a]) for a in range(3)]
             guess = w @ np.array(L)
             omega0 = np.where(ok[:, back].all(axis=1), np.maximum(guess, 0.0), w[:, -1])
-        r = solve_modes(fd_of(V), V, b_ref, p_cur, v_cur, omega0)  # one model per speed, shared by every mode
+        r = solve_modes(fd_of(V), V, b_ref, p_cur, v_cur, omega0, bases=bases)  # one model per speed
+        bases = r.bases
         P[:, i], K[:, i], its[:, i], ok[:, i], S[:, i] = r.p, r.k, r.iterations, r.converged, r.sign
         vecs.append(r.v)
         p_cur, v_cur = r.p, r.v

@@ -66,13 +66,10 @@ def follow(ref_value: complex, ref_vector: np.ndarray, values, vectors, W=None, 
     return int(idx[int(np.argmin(c[0]))])
 
 
-def follow_each(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.ndarray, vectors: np.ndarray, W=None,
-                candidates: np.ndarray | None = None, distance_weight: float = DISTANCE_WEIGHT) -> np.ndarray:
-    """``follow`` for m independent problems at once (p-k's modes, each with its own eigenproblem): the index
-    in each problem's roots of the one that continues its reference root, by the same cost.
-
-    ref_values (m,), ref_vectors (n, m); values (m, n_roots), vectors (m, n, n_roots); candidates (m, n_roots)
-    booleans (None: all)."""
+def costs_each(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.ndarray, vectors: np.ndarray, W=None,
+               distance_weight: float = DISTANCE_WEIGHT) -> np.ndarray:
+    """The cost of continuing reference root i by each root of its own problem i, for m problems at once:
+    ref_values (m,), ref_vectors (n, m); values (m, r), vectors (m, n, r); (m, r)."""
     m, n, r = vectors.shape
     Wref = ref_vectors if W is None else W @ ref_vectors  # (n, m); W symmetric: a^H W b = (W a)^H b
     Wv = vectors if W is None else (W @ vectors.transpose(1, 0, 2).reshape(n, m * r)).reshape(n, m, r).transpose(
@@ -87,6 +84,27 @@ def follow_each(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.ndar
     if distance_weight:
         c = c + distance_weight * np.abs(ref_values[:, None] - values) / (
             np.abs(ref_values[:, None]) + np.abs(values) + 1e-9)
+    return c
+
+
+def cost_floor(ref_values: np.ndarray, centers: np.ndarray, radii: np.ndarray,
+               distance_weight: float = DISTANCE_WEIGHT) -> np.ndarray:
+    """The lowest cost (``cost``) that any root l in the disc |l - centers| <= radii can have as the continuation
+    of ref_values: the MAC term is at least 0 and the distance at least (|l_ref - c| - r) / (|l_ref| + |c| + r).
+    ref_values (m,), centers and radii (m, k); (m, k)."""
+    ref = np.asarray(ref_values)[:, None]
+    return distance_weight * np.maximum(np.abs(ref - centers) - radii, 0.0) / (
+        np.abs(ref) + np.abs(centers) + radii + 1e-9)
+
+
+def follow_each(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.ndarray, vectors: np.ndarray, W=None,
+                candidates: np.ndarray | None = None, distance_weight: float = DISTANCE_WEIGHT) -> np.ndarray:
+    """``follow`` for m independent problems at once (p-k's modes, each with its own eigenproblem): the index
+    in each problem's roots of the one that continues its reference root, by the same cost.
+
+    ref_values (m,), ref_vectors (n, m); values (m, n_roots), vectors (m, n, n_roots); candidates (m, n_roots)
+    booleans (None: all)."""
+    c = costs_each(ref_values, ref_vectors, values, vectors, W, distance_weight)
     if candidates is not None:
         c = np.where(candidates, c, np.inf)
     return np.argmin(c, axis=1)

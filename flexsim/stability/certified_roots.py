@@ -1,0 +1,221 @@
+"""One root of each of a stack of real matrices, followed from an eigenbasis of a nearby matrix, with a
+certificate that it is the root the tracker (tracking.py) would pick among all of the matrix's roots: the p-k's
+k iteration (pk.py) without a full eigenproblem per mode and iteration when the certificate holds.
+
+With X the eigenvectors of a nearby matrix (the mode's last full eigenproblem) and Y the computed inverse of X,
+B = Y A X is A in that basis, nearly diagonal. By Gershgorin's theorem every eigenvalue of A lies in a disc
+D(B_kk, R_k), R_k the off-diagonal row sum of |B|, and a union of discs disjoint from the others holds as many
+eigenvalues as it has discs (Gershgorin 1931; Golub & Van Loan, Matrix Computations, 4th ed., sec. 7.2.1). R_k is
+widened by the bounds of the rounding errors: of the products, |fl(Y A X) - Y A X| <= 2 gamma_n |Y| |A| |X|
+(Higham, Accuracy and Stability of Numerical Algorithms, 2nd ed., sec. 3.5, gamma_n = n u / (1 - n u), taken
+4 (n + 2) u for complex arithmetic), and of the inverse: Y X = I + G, so Y A X = (I + G) X^-1 A X and the discs of
+X^-1 A X, the matrix similar to A, are those of B widened by ||G B'||_inf <= g ||B||_inf / (1 - g), g = ||G||_inf.
+
+The followed root is found by Rayleigh quotient iteration from its disc's column of X (Parlett 1974, Math. Comp.
+28, 679-693: the one-sided quotient converges quadratically for non-normal matrices) on D^-1 A D, D the
+balancing of the basis's own matrix (LAPACK's gebal: the states' scales, rates against coordinates, differ by up
+to 1e5 on an exact beam, and the small roots are only accurate to rounding in the balanced form, as LAPACK's eig
+computes them), to a residual ||D^-1 A D x - l x|| <= n u ||D^-1 A D||_F (a backward-stable pair), and one iteration more
+(the bound alone leaves ill-conditioned roots 1e-9 from LAPACK's; one more brings them to its rounding). It is accepted when its disc is isolated (the
+disc's only eigenvalue is then the root found), when the root is in that disc, and when no other disc can hold a
+root of lower tracking cost: a root in D(c, R) costs at least w (|l_ref - c| - R) / (|l_ref| + |c| + R)
+(tracking.cost_floor; the MAC term is >= 0). A root whose disc meets no other disc's mirror image in the real
+axis is real (A is real, so the mirror image of an eigenvalue is one, and it can only be in the same disc) and is
+returned real, as LAPACK returns it. Otherwise the caller solves the full eigenproblem (and updates the basis).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import scipy.linalg as sla
+
+from . import tracking
+
+U = np.finfo(float).eps / 2  # the unit roundoff
+RQI_ITERATIONS = 8
+COST_MARGIN = 1e-9  # a competing disc's lowest cost must exceed the found root's by this much
+SMALL_IMAG = 1e-9  # |Im l| / |l| below which a root not proved real is left to the full eigenproblem
+MAX_BYTES = 256e6  # the bases of all modes (two complex n x n matrices each) at most this much memory
+
+
+@dataclass
+class Bases:
+    """Per problem (mode) an eigenbasis of its last full eigenproblem: X (m, n, n) its eigenvectors (columns),
+    Y (m, n, n) the computed inverse, g (m,) the bound ||Y X - I||_inf, j (m,) the column of the followed root,
+    D (m, n) the balancing scales of that problem's matrix (the iteration runs on D^-1 A D), known (m,) whether
+    the problem has one yet."""
+
+    X: np.ndarray
+    Y: np.ndarray
+    g: np.ndarray
+    j: np.ndarray
+    D: np.ndarray
+    known: np.ndarray
+
+    @classmethod
+    def empty(cls, m: int, n: int) -> "Bases | None":
+        """Room for m problems of size n, or None if it would take more than MAX_BYTES."""
+        if 32.0 * m * n * n > MAX_BYTES:
+            return None
+        return cls(np.zeros((m, n, n), complex), np.zeros((m, n, n), complex), np.ones(m), np.zeros(m, int),
+                   np.ones((m, n)), np.zeros(m, bool))
+
+    def set(self, idx: np.ndarray, vectors: np.ndarray, j: np.ndarray, A: np.ndarray | None = None) -> None:
+        """The eigenvectors (len(idx), n, n) of problems idx, the followed root's column j of each, and their
+        matrices A (for the balancing; None: none)."""
+        n = vectors.shape[1]
+        if A is not None:  # LAPACK's balancing (gebal, scaling only: powers of 2, exact), as eig's own
+            self.D[idx] = [sla.matrix_balance(a, permute=False, separate=True)[1][0] for a in A]
+        else:
+            self.D[idx] = 1.0
+        try:
+            Y = np.linalg.inv(vectors)
+        except np.linalg.LinAlgError:  # a defective basis: these problems keep no basis (full eigenproblems)
+            self.known[idx] = False
+            return
+        G = np.abs(Y @ vectors - np.eye(n)).sum(axis=2).max(axis=1)
+        G = G + 4 * (n + 2) * U * (np.abs(Y) @ np.abs(vectors)).sum(axis=2).max(axis=1)
+        good = np.isfinite(G) & (G < 0.5)
+        self.X[idx], self.Y[idx], self.g[idx], self.j[idx], self.known[idx] = vectors, Y, G, j, good
+
+
+@dataclass
+class Followed:
+    """The outcome for m problems: certified (m,) bool; for those, the root p (m,), its unit vector v (n, m) and
+    an estimate of the largest |root| (wmax: the largest |B_kk|, within the discs' radii of it)."""
+
+    certified: np.ndarray
+    p: np.ndarray
+    v: np.ndarray
+    wmax: np.ndarray
+
+
+def _discs(A: np.ndarray, X: np.ndarray, Y: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                           np.ndarray, np.ndarray]:
+    """B = Y A X (m, n, n), the centres (m, n) and radii (m, n) of Gershgorin discs that hold the eigenvalues of
+    each A, and the part of the radii that bounds the rounding errors (m, n) (module docstring)."""
+    n = A.shape[1]
+    B = Y @ (A @ X.real + 1j * (A @ X.imag))
+    absB = np.abs(B)
+    c = np.diagonal(B, axis1=1, axis2=2).copy()
+    rows = absB.sum(axis=2)
+    chain = np.einsum("mik,mk->mi", np.abs(Y), np.einsum("mik,mk->mi", np.abs(A), np.abs(X).sum(axis=2)))
+    slack = 2 * 4 * (n + 2) * U * chain + (g / (1 - g) * rows.max(axis=1))[:, None]
+    return B, c, rows - np.abs(c) + slack, slack
+
+
+def _refined(B: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Gershgorin discs of T^-1 B T, T = I + Z with Z_kl = B_kl / (B_ll - B_kk) (k != l): B's eigenvectors to first
+    order (Wilkinson, The Algebraic Eigenvalue Problem, 1965, ch. 2 sec. 2.6 ff.), so that the off-diagonal part
+    is of second order; where ||Z||_inf < 1/2 (then ||T||_inf ||T^-1||_inf <= 3, which bounds how B's rounding
+    allowance and the solve's own rounding, 16 n u ||T||_inf ||T^-1||_inf ||B||_inf, carry over): (centres,
+    radii, usable) for each B."""
+    m, n, _ = B.shape
+    c = np.diagonal(B, axis1=1, axis2=2)
+    off = ~np.eye(n, dtype=bool)
+    with np.errstate(all="ignore"):
+        Z = np.where(off, B / np.where(off, c[:, None, :] - c[:, :, None], 1.0), 0.0)
+        zn = np.abs(Z).sum(axis=2).max(axis=1)
+    usable = np.isfinite(zn) & (zn < 0.5)
+    c2, R2 = np.zeros((m, n), complex), np.full((m, n), np.inf)
+    if usable.any():
+        T = np.eye(n) + Z[usable]
+        try:
+            B2 = np.linalg.solve(T, B[usable] @ T)
+        except np.linalg.LinAlgError:
+            return c2, R2, np.zeros(m, bool)
+        d2 = np.diagonal(B2, axis1=1, axis2=2)
+        normB = np.abs(B[usable]).sum(axis=2).max(axis=1)
+        c2[usable] = d2
+        R2[usable] = (np.abs(B2).sum(axis=2) - np.abs(d2) + 3 * slack[usable].max(axis=1, keepdims=True)
+                      + (48 * n * U * normB)[:, None])
+    return c2, R2, usable
+
+
+def _certify(c: np.ndarray, R: np.ndarray, j: np.ndarray, lam: np.ndarray, x: np.ndarray, p_ref: np.ndarray,
+             v_ref: np.ndarray, W, osc: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """For discs (c, R) (m, n) and the roots found from column j (lam (m,), unit x (m, n)): (certified, root,
+    vector), real roots made real (module docstring)."""
+    m, n = c.shape
+    rows = np.arange(m)
+    cj, Rj = c[rows, j], R[rows, j]
+    other = np.ones((m, n), bool)
+    other[rows, j] = False
+    isolated = np.where(other, np.abs(cj[:, None] - c) > Rj[:, None] + R, True).all(axis=1)
+    real = np.where(other, np.abs(cj.conj()[:, None] - c) > Rj[:, None] + R, True).all(axis=1)
+    ok = isolated & (np.abs(lam - cj) <= Rj)
+    # real roots as real (LAPACK's): the vector's phase taken out, the real part normalized
+    big = np.argmax(np.abs(x), axis=1)
+    ph = x[rows, big] / np.abs(x[rows, big])
+    xr = (x * ph.conj()[:, None]).real
+    xr = xr / np.linalg.norm(xr, axis=1, keepdims=True)
+    x = np.where(real[:, None], xr, x)
+    lam = np.where(real, lam.real, lam)
+    ok &= real | (np.abs(lam.imag) > SMALL_IMAG * np.abs(lam))
+    ok &= ~osc | (lam.imag >= -1e-12)  # a candidate itself
+    cost = tracking.costs_each(p_ref, v_ref, lam[:, None], x[:, :, None], W)[:, 0]
+    rivals = other & (~osc[:, None] | (c.imag + R >= -1e-12))
+    floor = np.where(rivals, tracking.cost_floor(p_ref, c, R), np.inf).min(axis=1)
+    return ok & (floor > cost + COST_MARGIN), lam, x
+
+
+def _rayleigh(A: np.ndarray, x: np.ndarray, sigma: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray,
+                                                                                          np.ndarray]:
+    """Rayleigh quotient iteration on each D^-1 A D (A (m, n, n), D (m, n) scales) from x (m, n), sigma (m,):
+    (root, unit vector of A, converged)."""
+    m, n, _ = A.shape
+    x0 = x
+    A = A / D[:, :, None] * D[:, None, :]
+    tol = n * U * np.sqrt((A * A).sum(axis=(1, 2)))
+    x = x0 / D
+    x = x / np.linalg.norm(x, axis=1, keepdims=True)
+    lam = np.array(sigma, complex)
+    done, met = np.zeros(m, bool), np.zeros(m, bool)
+    eye = np.eye(n)
+    for _ in range(RQI_ITERATIONS):
+        todo = np.flatnonzero(~done)
+        if not todo.size:
+            break
+        try:
+            y = np.linalg.solve(A[todo] - lam[todo, None, None] * eye, x[todo, :, None])[:, :, 0]
+        except np.linalg.LinAlgError:  # a shift on a root to working precision: left to the full eigenproblem
+            break
+        with np.errstate(all="ignore"):
+            y = y / np.linalg.norm(y, axis=1, keepdims=True)
+        Ay = np.einsum("mik,mk->mi", A[todo], y)
+        q = np.einsum("mi,mi->m", y.conj(), Ay)
+        res = np.linalg.norm(Ay - q[:, None] * y, axis=1)
+        fine = np.isfinite(q) & np.isfinite(res)
+        x[todo[fine]], lam[todo[fine]] = y[fine], q[fine]
+        done[todo[met[todo] & fine]] = True  # one more iteration after the residual's bound is met
+        met[todo[fine & (res <= tol[todo])]] = True
+        if not fine.all():
+            break
+    x = x * D
+    return lam, x / np.linalg.norm(x, axis=1, keepdims=True), done
+
+
+def follow(A: np.ndarray, bases: Bases, idx: np.ndarray, p_ref: np.ndarray, v_ref: np.ndarray, W=None,
+           oscillatory: np.ndarray | None = None) -> Followed:
+    """The root of each A (m, n, n) (real) that continues (p_ref (m,), v_ref (n, m)) by the tracker's cost, from
+    the bases of problems idx (m,), where it can be certified (module docstring); where B's discs do not
+    certify it, those of B refined by one first-order similarity (``_refined``) may. ``oscillatory`` (m,): the
+    reference is an oscillatory root, so only roots with Im >= -1e-12 are candidates (pk.py's rule)."""
+    m, n, _ = A.shape
+    osc = np.zeros(m, bool) if oscillatory is None else np.asarray(oscillatory, bool)
+    rows = np.arange(m)
+    j = bases.j[idx]
+    B, c, R, slack = _discs(A, bases.X[idx], bases.Y[idx], bases.g[idx])
+    lam, x, conv = _rayleigh(A, bases.X[idx][rows, :, j], c[rows, j], bases.D[idx])
+    ok, lam2, x2 = _certify(c, R, j, lam, x, p_ref, v_ref, W, osc)
+    again = np.flatnonzero(conv & ~ok)
+    if again.size:
+        c2, R2, usable = _refined(B[again], slack[again])
+        sel = again[usable]
+        if sel.size:
+            ok_r, lam_r, x_r = _certify(c2[usable], R2[usable], j[sel], lam[sel], x[sel], p_ref[sel], v_ref[:, sel],
+                                        W, osc[sel])
+            ok[sel], lam2[sel], x2[sel] = ok_r, lam_r, x_r
+    return Followed(ok & conv, lam2, x2.T, np.abs(c).max(axis=1))
