@@ -120,8 +120,9 @@ def write_recording(path: str | Path, history, geometry: "AircraftGeometry", tit
         series("inputs", history.u, list(history.control_names))
         series("wind", history.wind, ["north", "east", "down"])
         # rigid-body motion of the aircraft frame
-        R = X[frames][:, lay.groups["R"]]
-        quats = quaternions_xyzw(X[frames][:, lay.groups["Theta"]])
+        Xf = X[frames]
+        R = Xf[:, lay.groups["R"]]
+        quats = quaternions_xyzw(Xf[:, lay.groups["Theta"]])
         nf = frames.size
         rec.send_columns("world/aircraft", indexes=time_f, columns=[
             column(rr.Transform3D.descriptor_translation(), rr.components.Translation3DBatch, R, np.ones(nf, int)),
@@ -130,7 +131,7 @@ def write_recording(path: str | Path, history, geometry: "AircraftGeometry", tit
         # the drawn geometry at the frames (numbers from flexsim.model.geometry: modal components a + B q,
         # exact beams their exact section points and nodes); every component's lines in one entity, every
         # lifting surface in one mesh, the exact beams' nodes in one point cloud (a chunk each)
-        log_geometry(rec, time_f, geometry.deformed(X[frames]))
+        log_geometry(rec, time_f, geometry.deformed(Xf))
         rec.disconnect()  # flushes the file sink and writes its footer
     return path
 

@@ -10,7 +10,13 @@ by the one tracker (tracking.py); a crossing counts as in the p method (sweep.py
 confirmed by the refinement, else a note).
 
 Cost: the modes of one speed iterate together, their eigenproblems stacked in one call (numpy's batched
-eig), and each speed starts from the frequencies extrapolated from the two speeds before it.
+eig), and each speed starts from the frequencies extrapolated from the two speeds before it. From CERTIFY_STATES
+states on (an exact beam's 80), a mode's root is followed from the eigenvectors of its last full eigenproblem
+by Rayleigh quotient iteration wherever Gershgorin discs certify that it is the root the tracker would have
+picked among all of them (certified_roots.py), and the full eigenproblem is solved only where they do not: the
+same roots to LAPACK's own rounding of them (ill-conditioned roots of an exact beam move by 1e-10 when its
+matrix is perturbed by one rounding; eig's own spread), so the iteration ends where it did unless a step lies
+within that rounding of the tolerance K_TOL, and then within K_TOL of it.
 """
 
 from __future__ import annotations

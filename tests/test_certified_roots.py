@@ -1,0 +1,77 @@
+"""The certified root following of the p-k (flexsim/stability/certified_roots.py) against the full eigenproblem
+and the tracker's choice among all roots (numpy's eig + tracking.follow_each): where it certifies, the same root
+to rounding; where the tracker would pick another root, it does not certify its own."""
+
+import numpy as np
+
+from flexsim.stability import certified_roots, tracking
+
+
+def _matrix(values, rng, scale):
+    """A real matrix with the given eigenvalues (closed under conjugation), its states scaled by ``scale`` (as an
+    exact beam's rates against its coordinates)."""
+    n = len(values)
+    blocks, i = np.zeros((n, n)), 0
+    while i < n:
+        lam = values[i]
+        if abs(lam.imag) > 0:
+            blocks[i:i + 2, i:i + 2] = [[lam.real, lam.imag], [-lam.imag, lam.real]]
+            i += 2
+        else:
+            blocks[i, i] = lam.real
+            i += 1
+    V = np.eye(n) + 0.3 * rng.standard_normal((n, n))
+    S = np.diag(scale)
+    return S @ V @ blocks @ np.linalg.inv(V) @ np.linalg.inv(S)
+
+
+def _tracker(A, p_ref, v_ref):
+    w, vv = np.linalg.eig(A)
+    vv = vv / np.linalg.norm(vv, axis=1, keepdims=True)
+    cand = (w.imag >= -1e-12) | ~(p_ref.imag > 0)[:, None]
+    j = tracking.follow_each(p_ref, v_ref, w, vv, None, cand)
+    return w[np.arange(len(j)), j]
+
+
+def test_followed_roots_are_the_trackers_to_rounding():
+    """Eigenvalues 2 +- 40j, 5 +- 300j, -1 +- 3000j and a real -7, the states scaled 1 to 1e-4: every root followed
+    from the basis of a matrix 1e-6 away (relative, entry by entry) is certified and equals the tracker's pick to 1e-12, the real
+    one exactly real."""
+    rng = np.random.default_rng(1)
+    values = np.array([2 + 40j, 2 - 40j, 5 + 300j, 5 - 300j, -1 + 3000j, -1 - 3000j, -7.0])
+    A0 = _matrix(values, rng, np.logspace(0, -4, 7))
+    A = A0 * (1 + 1e-6 * rng.standard_normal(A0.shape))
+    w0, X0 = np.linalg.eig(A0)
+    X0 = X0 / np.linalg.norm(X0, axis=0)
+    keep = [k for k in range(7) if w0[k].imag >= 0]
+    m = len(keep)
+    bases = certified_roots.Bases.empty(m, 7)
+    bases.set(np.arange(m), np.repeat(X0[None], m, axis=0), np.array(keep), np.repeat(A0[None], m, axis=0))
+    p_ref, v_ref = w0[keep], X0[:, keep]
+    f = certified_roots.follow(np.repeat(A[None], m, axis=0), bases, np.arange(m), p_ref, v_ref, None,
+                               p_ref.imag > 0)
+    truth = _tracker(np.repeat(A[None], m, axis=0), p_ref, v_ref)
+    assert f.certified.all()
+    assert np.allclose(f.p, truth, rtol=1e-12, atol=0)
+    real = np.flatnonzero(truth.imag == 0)
+    assert real.size == 1 and f.p[real[0]].imag == 0 and np.isrealobj(f.v[:, real[0]].real)
+    assert np.all(f.v[:, real[0]].imag == 0)
+
+
+def test_not_certified_where_the_tracker_picks_another_root():
+    """Two close pairs, 10 +- 1j and 10.4 +- 1.1j: followed from the basis column of 10 + 1j with the reference at
+    the other root (its value and vector), the tracker picks 10.4 + 1.1j; the follower must not certify 10 + 1j."""
+    rng = np.random.default_rng(2)
+    values = np.array([10 + 1j, 10 - 1j, 10.4 + 1.1j, 10.4 - 1.1j, -50.0])
+    A = _matrix(values, rng, np.ones(5))
+    w, X = np.linalg.eig(A)
+    X = X / np.linalg.norm(X, axis=0)
+    j = int(np.argmin(np.abs(w - (10 + 1j))))
+    o = int(np.argmin(np.abs(w - (10.4 + 1.1j))))
+    bases = certified_roots.Bases.empty(1, 5)
+    bases.set(np.arange(1), X[None], np.array([j]), A[None])
+    p_ref, v_ref = w[[o]], X[:, [o]]
+    f = certified_roots.follow(A[None], bases, np.arange(1), p_ref, v_ref, None, p_ref.imag > 0)
+    truth = _tracker(A[None], p_ref, v_ref)
+    assert abs(truth[0] - w[o]) < 1e-12 * abs(w[o])
+    assert not f.certified[0] or abs(f.p[0] - truth[0]) < 1e-12 * abs(truth[0])
