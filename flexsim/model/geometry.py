@@ -103,8 +103,7 @@ class AircraftGeometry:
                 out.append(exact[:, at:at + n].reshape(F, *ls.a.shape))
                 at += n
             else:
-                # a + B q at every frame as one matrix product (einsum's loop was most of a recording's geometry)
-                out.append(ls.a[None] + (q @ ls.B.reshape(-1, ls.B.shape[-1]).T).reshape(F, *ls.B.shape[:3]))
+                out.append(ls.a[None] + np.einsum("lkan,fn->flka", ls.B, q))
         K = self.lines[0].a.shape[1] if self.lines else 0
         lines = np.concatenate(out, axis=1) if out else np.zeros((F, 0, K, 3))
         return DeformedGeometry(lines, [ls.lifting for ls in self.lines], _evaluate(self.nodes, X))
