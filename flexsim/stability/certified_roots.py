@@ -197,25 +197,38 @@ def _rayleigh(A: np.ndarray, x: np.ndarray, sigma: np.ndarray, D: np.ndarray) ->
     return lam, x / np.linalg.norm(x, axis=1, keepdims=True), done
 
 
+def _isolated(c: np.ndarray, R: np.ndarray, j: np.ndarray) -> np.ndarray:
+    """Whether disc j of each problem meets no other disc (m,)."""
+    m, n = c.shape
+    rows = np.arange(m)
+    other = np.ones((m, n), bool)
+    other[rows, j] = False
+    return np.where(other, np.abs(c[rows, j][:, None] - c) > R[rows, j][:, None] + R, True).all(axis=1)
+
+
 def follow(A: np.ndarray, bases: Bases, idx: np.ndarray, p_ref: np.ndarray, v_ref: np.ndarray, W=None,
            oscillatory: np.ndarray | None = None) -> Followed:
     """The root of each A (m, n, n) (real) that continues (p_ref (m,), v_ref (n, m)) by the tracker's cost, from
-    the bases of problems idx (m,), where it can be certified (module docstring); where B's discs do not
-    certify it, those of B refined by one first-order similarity (``_refined``) may. ``oscillatory`` (m,): the
-    reference is an oscillatory root, so only roots with Im >= -1e-12 are candidates (pk.py's rule)."""
+    the bases of problems idx (m,), where it can be certified (module docstring); where B's disc of the root
+    meets another, the discs of B refined by one first-order similarity (``_refined``) may isolate it. The
+    iteration runs only where a disc is isolated. ``oscillatory`` (m,): the reference is an oscillatory root, so
+    only roots with Im >= -1e-12 are candidates (pk.py's rule)."""
     m, n, _ = A.shape
     osc = np.zeros(m, bool) if oscillatory is None else np.asarray(oscillatory, bool)
-    rows = np.arange(m)
     j = bases.j[idx]
     B, c, R, slack = _discs(A, bases.X[idx], bases.Y[idx], bases.g[idx])
-    lam, x, conv = _rayleigh(A, bases.X[idx][rows, :, j], c[rows, j], bases.D[idx])
-    ok, lam2, x2 = _certify(c, R, j, lam, x, p_ref, v_ref, W, osc)
-    again = np.flatnonzero(conv & ~ok)
+    iso = _isolated(c, R, j)
+    again = np.flatnonzero(~iso)
     if again.size:
         c2, R2, usable = _refined(B[again], slack[again])
         sel = again[usable]
-        if sel.size:
-            ok_r, lam_r, x_r = _certify(c2[usable], R2[usable], j[sel], lam[sel], x[sel], p_ref[sel], v_ref[:, sel],
-                                        W, osc[sel])
-            ok[sel], lam2[sel], x2[sel] = ok_r, lam_r, x_r
-    return Followed(ok & conv, lam2, x2.T, np.abs(c).max(axis=1))
+        c[sel], R[sel] = c2[usable], R2[usable]
+        iso[sel] = _isolated(c[sel], R[sel], j[sel])
+    ok = np.zeros(m, bool)
+    lam, x = np.zeros(m, complex), np.zeros((m, n), complex)
+    go = np.flatnonzero(iso)
+    if go.size:
+        lg, xg, conv = _rayleigh(A[go], bases.X[idx[go], :, j[go]], c[go, j[go]], bases.D[idx[go]])
+        okg, lam[go], x[go] = _certify(c[go], R[go], j[go], lg, xg, p_ref[go], v_ref[:, go], W, osc[go])
+        ok[go] = okg & conv
+    return Followed(ok, lam, x.T, np.abs(np.diagonal(B, axis1=1, axis2=2)).max(axis=1))
