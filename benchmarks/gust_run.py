@@ -6,7 +6,9 @@ right-hand side compiled (the library is cached in $FLEXSIM_CACHE or ~/.cache/fl
 compile it, is printed too) and the same run in CasADi's virtual machine for comparison; the linear run on
 the discretization the run context keeps (the first run, which makes it, is printed too). The recording share
 is the median recording's time over the median timed run's plus it (REPEAT of each; the recordings after the
-first of the process, which loads the recording code and is printed too).
+first of the process, which loads the recording code and is printed too); recording_share_cpu the same with the
+process's CPU time (every thread's: rerun encodes and writes in threads of its own), which a loaded machine
+inflates less unevenly than wall time (a recording's threads wait for a core more often than a run does).
 Last line: one JSON object (realtime_factor_nonlinear, realtime_factor_linear, recording_share, ...).
 
 Run: python benchmarks/gust_run.py [t_end]
@@ -63,13 +65,14 @@ def main():
         sim = NonlinearSimulator(model, tr.p, tr.u, gust, compiled=True, functions=ctx.simulation(model))
         h = sim.run_etd(tr.x, A, t_end, dt, step=0.02, lin=lin)  # builds (or loads) the compiled library
         wall_first = time.perf_counter() - t0
-        runs = []
+        runs, runs_cpu = [], []
         for _ in range(REPEAT):
-            t3 = time.perf_counter()
+            t3, c3 = time.perf_counter(), time.process_time()
             sim = NonlinearSimulator(model, tr.p, tr.u, gust2, compiled=True, functions=ctx.simulation(model))
             h = sim.run_etd(tr.x, A, t_end, dt, step=0.02, lin=lin)
             runs.append(time.perf_counter() - t3)
-        run_nl = float(np.median(runs))
+            runs_cpu.append(time.process_time() - c3)
+        run_nl, run_cpu = float(np.median(runs)), float(np.median(runs_cpu))
         t4 = time.perf_counter()
         vm = NonlinearSimulator(model, tr.p, tr.u, gust2, functions=ctx.simulation(model))
         h_vm = vm.run_etd(tr.x, A, t_end, dt, step=0.02, lin=lin)
@@ -78,14 +81,17 @@ def main():
         t6 = time.perf_counter()
         write_recording(Path(tmp) / "first.rrd", h_vm, geometry, "benchmark")  # the first recording of the process
         rec_first = time.perf_counter() - t6
-        recs = []
+        recs, recs_cpu = [], []
         for k in range(REPEAT):
-            t1 = time.perf_counter()
+            t1, c1 = time.perf_counter(), time.process_time()
             write_recording(Path(tmp) / f"gust{k}.rrd", h, geometry, "benchmark")  # a gust family's next recordings
             recs.append(time.perf_counter() - t1)
-        rec = float(np.median(recs))
+            recs_cpu.append(time.process_time() - c1)
+        rec, rec_cpu = float(np.median(recs)), float(np.median(recs_cpu))
         print(f"timed nonlinear runs {', '.join(f'{x:.3f}' for x in runs)} s; recordings "
-              f"{', '.join(f'{x:.3f}' for x in recs)} s (medians used; load {os.getloadavg()[0]:.1f})")
+              f"{', '.join(f'{x:.3f}' for x in recs)} s (medians used; load {os.getloadavg()[0]:.1f}); CPU (the "
+              f"process's, every thread): runs {', '.join(f'{x:.3f}' for x in runs_cpu)} s, recordings "
+              f"{', '.join(f'{x:.3f}' for x in recs_cpu)} s")
         print(f"nonlinear (ETD2, 20 ms steps, {h.extra['rhs']} right-hand side): {model.n_x} states, {t_end:g} s at "
               f"{1 / dt:g} Hz output: first run with the model's functions built (and the library compiled "
               f"unless cached) {wall_first:.2f} s; a new gust {run_nl:.2f} s (steps {h.integrate_seconds:.2f} s); "
@@ -107,7 +113,8 @@ def main():
               f"discretization {wall_l_first:.3f} s; peak load factor nonlinear {h.output('load_factor').max():.4f}, "
               f"linear {hl.output('load_factor').max():.4f}")
     out = {"realtime_factor_nonlinear": t_end / run_nl, "realtime_factor_linear": t_end / wall_l,
-           "recording_share": rec / (run_nl + rec), "realtime_factor_nonlinear_vm": t_end / run_vm,
+           "recording_share": rec / (run_nl + rec), "recording_share_cpu": rec_cpu / (run_cpu + rec_cpu),
+           "recording_cpu_s": rec_cpu, "nonlinear_run_cpu_s": run_cpu, "load": os.getloadavg()[0], "realtime_factor_nonlinear_vm": t_end / run_vm,
            "realtime_factor_nonlinear_first_run": t_end / wall_first,
            "realtime_factor_linear_first_run": t_end / wall_l_first,
            "nonlinear_run_s": run_nl, "nonlinear_vm_s": run_vm, "first_run_s": wall_first, "linear_wall_s": wall_l,
