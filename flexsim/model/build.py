@@ -31,7 +31,7 @@ p of four at a speed and altitude).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import casadi as ca
 import numpy as np
@@ -42,6 +42,7 @@ from ..spec.types import AircraftSpec
 from ..structure.aircraft import AircraftStructure, MassSet, build_aircraft_structure, mass_set
 from ..structure.assembly import ComponentStructure
 from ..structure.sections import skew
+from ..structure.cuts import Cuts
 from ..structure.points import PointMap
 from .description import describe
 from .cache import FunctionCache
@@ -50,7 +51,7 @@ from .kinematics import euler_rates
 from .options import AeroOptions, lag_name
 from .parts import registry
 from .parts.base import AERODYNAMIC, EXTERNAL, GRAVITY, INERTIA, AeroPart, Assembly
-from .symbols import ModelSymbols, OpenInput
+from .symbols import ChainBlocks, ModelSymbols, OpenInput
 
 PARAMS = ("rho", "fc", "g", "load_scale")
 PARAM_DEFAULTS = (1.225, 1.0, 9.80665, 1.0)
@@ -256,8 +257,8 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     # parts with linear kinematics (modal beams) and the rigid body: the closed-form integrals of their mass
     # points; the others (exact beams): the sum over their mass points on their own kinematics, and their inertia
     # in the residual in Kane's form, as d'Alembert loads (structure/exact_beam.py)
-    pm = PointMap(st, q, qd)
     own = [ci for ci, cs in enumerate(st.components) if not cs.part.linear_kinematics]
+    pm = PointMap(st, q, qd, Cuts() if own else None)  # exact beams: their recursions cut at the nodes (cuts.py)
     ms_all = mass_set(st)
     ms = _linear_part(ms_all, own)
     T_modal, first_moment = kinetic_energy(ms, V, w, q, qd)
@@ -307,23 +308,30 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     U_all = ca.vertcat(*[b.transfer_inputs for _, b in opened]) if opened else ca.SX(0, 1)
     strip_r = [r for b in built for r in b.wind_points]
     nodes = [p_k for cs in st.components for p_k in pm.body_nodes(cs.component.name)]
+    nodes_all = ca.horzcat(*nodes) if nodes else ca.SX(3, 0)
     holders, rates = pm.finish(xdot[g["qd"]])
+    z_cut, z_def = pm.cuts.ordered() if pm.cuts is not None else (ca.SX(0, 1), ca.SX(0, 1))
+    strip_all = ca.horzcat(*strip_r) if strip_r else ca.SX(3, 0)
     if holders.numel():  # the exact beams' rates, all at once (points.py)
-        strip_all = ca.horzcat(*strip_r) if strip_r else ca.SX(3, 0)
-        r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all = ca.substitute(
-            [r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all], [holders], [rates])
-        strip_r = [strip_all[:, i] for i in range(strip_all.shape[1])]
-    # each open input's closure (strips: alpha_eff = C z + D alpha_qs by the lag states, or alpha_qs)
-    pieces, at = [], 0
-    for part, b in opened:
-        m = b.open_symbol.numel()
-        pieces.append(part.close(alpha_qs[at:at + m] if len(opened) > 1 else alpha_qs, x, layout))
-        at += m
-    aeff = ca.vertcat(*pieces) if opened else ca.SX(0, 1)
+        r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, z_def = ca.substitute(
+            [r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, z_def], [holders], [rates])
     alpha_eff = ca.vertcat(*[b.open_symbol for _, b in opened]) if opened else ca.SX(0, 1)
+    blocks = None
+    if z_cut.numel():  # the local form r = B(x, z), z = d(x, z) (cuts.py), closed; then z eliminated in order
+        aeff_z = _closure(opened, alpha_qs, x, layout)
+        r_z, d_z = ((ca.substitute(e, alpha_eff, aeff_z) for e in (r_core, z_def)) if opened else (r_core, z_def))
+        z_val, (r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, nodes_all) = ca.substitute_inplace(
+            [z_cut], [z_def], [r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, nodes_all], False)
+        blocks = ChainBlocks(z_cut, d_z, r_z, z_val[0])
+    strip_r = [strip_all[:, i] for i in range(strip_all.shape[1])]
+    # each open input's closure (strips: alpha_eff = C z + D alpha_qs by the lag states, or alpha_qs)
+    aeff = _closure(opened, alpha_qs, x, layout)
     r_closed = ca.substitute(r_core, alpha_eff, aeff) if opened else r_core
     if holders.numel():  # one graph for the repeated subexpressions the substitution leaves (exact beams' chains)
         r_core, r_closed, alpha_qs, aeff = ca.cse([r_core, r_closed, alpha_qs, aeff])
+    if blocks is not None:  # the cut values as the closed model has them (the resultants read alpha_eff)
+        blocks = replace(blocks, values=ca.cse(ca.substitute(blocks.values, alpha_eff, aeff)) if opened
+                         else blocks.values)
 
     open_inputs, at, at_t = [], 0, 0
     for part, b in opened:
@@ -333,8 +341,7 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
                                      aeff if one else aeff[at:at + m], U_all if one else U_all[at_t:at_t + mt]))
         at, at_t = at + m, at_t + mt
     sym = ModelSymbols(xdot, x, u, wind, p, r_core, r_closed, T, nu, out_all, load_vec,
-                       ca.horzcat(*strip_r) if strip_r else ca.SX(3, 0), ca.horzcat(*nodes) if nodes else ca.SX(3, 0),
-                       tuple(open_inputs))
+                       ca.horzcat(*strip_r) if strip_r else ca.SX(3, 0), nodes_all, tuple(open_inputs), blocks)
     model = Model(
         spec=spec, options=options, layout=layout, controls=controls, structure=st, aero_parts=tuple(aero_parts),
         n_wind=3 * n_points, symbols=sym, cache=cache if cache is not None else FunctionCache(),
@@ -343,6 +350,16 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     )
     model.description = describe(model)
     return model
+
+
+def _closure(opened, alpha_qs, x, layout):
+    """Each open input's closure (strips: alpha_eff = C z + D alpha_qs by the lag states, or alpha_qs)."""
+    pieces, at = [], 0
+    for part, b in opened:
+        m = b.open_symbol.numel()
+        pieces.append(part.close(alpha_qs[at:at + m] if len(opened) > 1 else alpha_qs, x, layout))
+        at += m
+    return ca.vertcat(*pieces) if opened else ca.SX(0, 1)
 
 
 def _blockdiag(mats):

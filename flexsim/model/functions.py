@@ -88,6 +88,25 @@ class ModelFunctions:
                  -ca.jacobian(r, s.w)], ["xdot", "x", "u", "w", "p"], ["E", "J", "Bu", "Bw"])
         return self._get("lin", make)
 
+    def lin_blocks(self) -> ca.Function:
+        """(xdot, x, u, w, p) -> (B_v, B_z, d_v, d_z): the local blocks of the residual's cut form (models with
+        exact beams; block_jacobian.py), from which ``lin_from_blocks`` gives lin's (E, J, Bu, Bw)."""
+        from .block_jacobian import block_function
+
+        if self._sym.blocks is None:
+            raise ValueError("the model has no cut form (no exact beams): its jacobians are lin()")
+        return self._get("lin_blocks", lambda: block_function(self._sym))
+
+    def lin_from_blocks(self):
+        """lin's (E, J, Bu, Bw) as dense arrays, from lin_blocks by the chain rule of the cuts (block_jacobian.py)."""
+        from .block_jacobian import BlockJacobian
+
+        if "lin_from_blocks" not in self._dense:
+            s = self._sym
+            self._dense["lin_from_blocks"] = BlockJacobian(self.lin_blocks(), tuple(
+                int(v.numel()) for v in (s.xdot, s.x, s.u, s.w)))
+        return self._dense["lin_from_blocks"]
+
     def coupling(self) -> ca.Function:
         """(xdot, x, u, w, p) -> (G, H, T, Hu): the aerodynamic parts' open inputs (symbols.py) linearized, G = -d
         residual_open / d open at open = its quasi-steady value (strips: loads per unit circulatory angle of attack

@@ -34,6 +34,19 @@ class OpenInput:
 
 
 @dataclass(frozen=True)
+class ChainBlocks:
+    """The residual in local form (structure/cuts.py; models with exact beams): ``residual`` = B(xdot, x, u, w,
+    p, z) with the cut symbols z (the beams' node states and resultants), ``definitions`` = d(xdot, x, u, w, p, z)
+    with z = d (each entry reading only the z before it), both with every open input closed; ``values`` z of the
+    model's symbols (z eliminated), for evaluating the blocks' jacobians (model/block_jacobian.py)."""
+
+    z: ca.SX
+    definitions: ca.SX
+    residual: ca.SX
+    values: ca.SX
+
+
+@dataclass(frozen=True)
 class ModelSymbols:
     """The symbols of a model and its expressions (module docstring). ``outputs_open`` and ``loads_open`` are
     written with the open inputs as symbols (``closed`` substitutes their closures); ``wind_points`` are the
@@ -54,6 +67,7 @@ class ModelSymbols:
     wind_points: ca.SX
     beam_nodes: ca.SX
     open_inputs: tuple[OpenInput, ...] = ()
+    blocks: ChainBlocks | None = None  # the residual in local form (exact beams), for its jacobians
 
     @property
     def inputs(self) -> list:
@@ -84,5 +98,7 @@ class ModelSymbols:
 
     def content(self) -> list:
         """Every expression of the model (the function store's key, function_store.py)."""
+        b = [] if self.blocks is None else [self.blocks.z, self.blocks.definitions, self.blocks.residual]
         return [self.residual_open, self.residual, self.quasi_steady, self.transfer_inputs, self.kinetic_energy,
-                self.velocities, self.outputs_open, self.wind_points, self.loads_open, self.closures, self.beam_nodes]
+                self.velocities, self.outputs_open, self.wind_points, self.loads_open, self.closures,
+                self.beam_nodes, *b]

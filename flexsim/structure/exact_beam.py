@@ -154,7 +154,7 @@ class ExactBeam(StructurePart):
     def chain(self, pm, name: str):
         key = ("chain", name)
         if key not in pm.cache:
-            pm.cache[key] = self.beam(pm, name).chain(pm.q[pm.st.cols(name)])
+            pm.cache[key] = self.beam(pm, name).chain(pm.q[pm.st.cols(name)], pm.cuts)
         return pm.cache[key]
 
     def section(self, pm, name: str, s: float):
@@ -202,7 +202,7 @@ class ExactBeam(StructurePart):
         if key not in states:
             if name not in states:
                 cols = pm.st.cols(name)
-                states[name] = (self.beam(pm, name).states(self.local(pm), pm.q[cols], pm.qd[cols], qdd[cols]),
+                states[name] = (self.beam(pm, name).states(self.local(pm), pm.q[cols], pm.qd[cols], qdd[cols], pm.cuts),
                                 pm.root_state(name, qdd, states))
             local, root = states[name]
             states[key] = root.compose(self.beam(pm, name).state_at(self.local(pm), local, s))
@@ -215,7 +215,8 @@ class ExactBeam(StructurePart):
         local = [(s, d, None if f is None else ca.mtimes(L0T, f), None if m is None else ca.mtimes(L0T, m))
                  for s, d, f, m, _ in rows]
         cols = pm.st.cols(name)
-        Q[cols] = Q[cols] + self.beam(pm, name).generalized_forces(self.local(pm), self.chain(pm, name), local)
+        Q[cols] = Q[cols] + self.beam(pm, name).generalized_forces(self.local(pm), self.chain(pm, name), local,
+                                                                    pm.cuts)
         return Q, p0
 
     def take_resultant(self, pm, name: str, s: float, d: np.ndarray, F, M, p0, pending: dict, Q):

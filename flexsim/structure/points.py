@@ -35,8 +35,9 @@ class PointMap:
     KINDS = ("r", "rot", "vel", "ang", "acc", "angacc")  # the placeholders of an implicit point
     _RATE = {"r": "vel", "vel": "acc", "ang": "angacc"}  # placeholder -> the placeholder of its time derivative
 
-    def __init__(self, st: AircraftStructure, q, qd):
+    def __init__(self, st: AircraftStructure, q, qd, cuts=None):
         self.st, self.q, self.qd = st, q, qd
+        self.cuts = cuts  # structure/cuts.py Cuts: the exact beams' recursions held at their nodes (or None)
         self.cache: dict = {}  # the structure parts' own expressions, built once per map (an exact beam's chain)
         # placeholders: kind -> key -> symbol; a point's key (component, s, delta), a section's (component, s)
         self._held: dict[str, dict[tuple, object]] = {k: {} for k in self.KINDS}

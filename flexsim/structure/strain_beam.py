@@ -278,23 +278,30 @@ class StrainBeam:
         L = np.diff(self.s)
         return [1.0 + q[self._index("axial", k)] / float(L[k]) for k in range(self.n_elements)]
 
-    def chain(self, q):
-        """Node frames and positions (component frame) of eq. (1): lists of n + 1 (Lambda_k, p_k)."""
+    def chain(self, q, cut=None):
+        """Node frames and positions (component frame) of eq. (1): lists of n + 1 (Lambda_k, p_k); ``cut``
+        (structure/cuts.py Cuts, or None) holds each node's as symbols of its own."""
         th, st = self.rotations(q), self.stretches(q)
         Lam, p = [ca.SX.eye(3)], [ca.SX.zeros(3)]
         for k, L in enumerate(np.diff(self.s)):
             E, g = _element(th[k])
             p.append(p[k] + L * st[k] * ca.mtimes(Lam[k], g))
             Lam.append(ca.mtimes(Lam[k], E))
+            if cut is not None:
+                p[k + 1], Lam[k + 1] = cut(p[k + 1], "chain"), cut(Lam[k + 1], "chain")
         return Lam, p, th, st
 
-    def states(self, local: ca.Function, q, qd, qdd) -> tuple[list[SectionState], list, list, list]:
-        """The node states (root to tip) of eq. (2) with the element rotations and their rates."""
+    def states(self, local: ca.Function, q, qd, qdd, cut=None) -> tuple[list[SectionState], list, list, list]:
+        """The node states (root to tip) of eq. (2) with the element rotations and their rates; ``cut`` (see
+        chain) holds each node state as symbols of its own."""
         th, thd, thdd = self.rotations(q), self.rotations(qd, rates=True), self.rotations(qdd, rates=True)
         st = list(zip(self.stretches(q), *(self._stretch_rates(v) for v in (qd, qdd))))
         out = [SectionState.root()]
         for k, L in enumerate(np.diff(self.s)):
-            out.append(out[k].advance(local(th[k], thd[k], thdd[k]), float(L), st[k]))
+            S = out[k].advance(local(th[k], thd[k], thdd[k]), float(L), st[k])
+            if cut is not None:
+                S = SectionState(*(cut(v, "state") for v in (S.Lam, S.p, S.om, S.omd, S.pd, S.pdd)))
+            out.append(S)
         return out, th, thd, thdd, st
 
     def _stretch_rates(self, v) -> list:
@@ -314,9 +321,10 @@ class StrainBeam:
         f = sigma / float(self.s[k + 1] - self.s[k])
         return nodes[k].advance(local(f * th[k], f * thd[k], f * thdd[k]), sigma, st[k])
 
-    def generalized_forces(self, local: ca.Function, chain, loads) -> object:
+    def generalized_forces(self, local: ca.Function, chain, loads, cut=None) -> object:
         """Q (n,) of eq. (3) for ``loads``: (s, delta, f, m) with delta the offset from the elastic axis
-        (undeformed section axes), f and m (or None) the force and moment in component axes."""
+        (undeformed section axes), f and m (or None) the force and moment in component axes; ``cut`` (see
+        chain) holds the resultants (F, M) at each node as symbols of their own."""
         Lam, p, th, st = chain
         n, L = self.n_elements, np.diff(self.s)
         by_element: list[list] = [[] for _ in range(n)]
@@ -349,6 +357,8 @@ class StrainBeam:
                     Qek = Qek + fr * ca.dot(a, f)
                 M = M + m + ca.cross(sigma * st[k] * a + d, f)
                 F = F + f
+            if cut is not None and k > 0:
+                F, M = cut(F, "force"), cut(M, "force")
             Qth[k], Qe[k] = Qk, Qek
         Q = [None] * self.n
         for mo in self.motions:

@@ -48,6 +48,14 @@ def rodrigues(v, axis: np.ndarray, angle):
     return dm(v) * c + dm(np.cross(axis, v)) * s + dm(axis * float(axis @ v)) * (1 - c)
 
 
+def _held(load, at):
+    """A load on an implicit point (an exact beam's) as cut symbols of its own where the point map cuts its
+    recursions (structure/cuts.py): the body's equations and the beam's recursion then read it locally."""
+    if isinstance(at, Point) and at.implicit and getattr(at.owner, "cuts", None) is not None:
+        return at.owner.cuts(load, "load")
+    return load
+
+
 class GeneralizedLoads:
     """Accumulates generalized forces [F; M_O; Q] from point forces and section moments, and keeps each load with
     the component it acts on (for the root loads)."""
@@ -61,6 +69,7 @@ class GeneralizedLoads:
 
     def force(self, f, r, B, owner: int = -1):
         """A force f at r; B = dr/dq, or the point (structure/points.py) whose B^T f it is."""
+        f = _held(f, B)
         self.F += f
         self.M += ca.cross(r, f)
         if isinstance(B, Point) and B.implicit:
@@ -71,6 +80,7 @@ class GeneralizedLoads:
 
     def moment(self, m, R, owner: int = -1):
         """A moment m on a section whose elastic angular velocity is R qd (or on the point's section)."""
+        m = _held(m, R)
         self.M += m
         if isinstance(R, Point) and R.implicit:
             self._implicit.append((R, None, m))
