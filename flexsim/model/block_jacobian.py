@@ -9,8 +9,8 @@ triangular in the order of the cuts, so by the implicit-function theorem (the ch
 
     dz/dv = (I - d_z)^-1 d_v,        dr/dv = B_v + B_z (I - d_z)^-1 d_v,
 
-one sparse unit-triangular solve (scipy), on the side with fewer right-hand sides: the columns of d_v that are
-not empty, or (adjoint) the rows of B_z. The product has O(n^2) numbers (every node state depends on every
+one sparse unit-triangular solve (by levels, numpy and scipy.sparse), on the side with fewer right-hand sides:
+the columns of d_v that are not empty, or (adjoint) the rows of B_z. The product has O(n^2) numbers (every node state depends on every
 element inboard of it), but each costs a few flops, not an expression of its own. E = dr/dxdot, J = -dr/dx,
 Bu = -dr/du, Bw = -dr/dw as functions.lin gives them (dense numpy arrays).
 """
@@ -20,18 +20,32 @@ from __future__ import annotations
 import casadi as ca
 import numpy as np
 import scipy.sparse as sp
-from scipy.sparse.linalg import spsolve_triangular
 
 from .symbols import ModelSymbols
 
 
 def block_function(sym: ModelSymbols) -> ca.Function:
-    """(xdot, x, u, w, p) -> (B_v, B_z, d_v, d_z) at z = z(v) (sparse), v = [xdot, x, u, w]."""
+    """(xdot, x, u, w, p) -> (B_v, B_z, d_v, d_z) at z = z(v) (sparse), v = [xdot, x, u, w], z the cuts other
+    than the loads on the beams' points: those read no other load, so they are eliminated here by sparse products
+    of their local blocks (z_l = d_lv v + d_lk z_k; B and the resultants then read the node states through them),
+    which leaves the triangular solve to the chain, node states and resultants (a third of the cuts)."""
     b = sym.blocks
     v = ca.vertcat(sym.xdot, sym.x, sym.u, sym.w)
     nv, vz = v.numel(), ca.vertcat(v, b.z)
     JB, JD = _arrow_jacobian(b.residual, vz), _arrow_jacobian(b.definitions, vz)
-    outs = ca.substitute([JB[:, :nv], JB[:, nv:], JD[:, :nv], JD[:, nv:]], [b.z], [b.values])
+    at, leaf = 0, np.zeros(b.z.numel(), bool)
+    for g, n in b.sizes.items():
+        leaf[at:at + n] = g == "load"
+        at += n
+    k, l = (np.flatnonzero(~leaf) + nv).tolist(), (np.flatnonzero(leaf) + nv).tolist()
+    kr, lr = (np.asarray(k) - nv).tolist(), (np.asarray(l) - nv).tolist()
+    Bv, Bk, Bl = JB[:, :nv], JB[:, k], JB[:, l]
+    Dkv, Dkk, Dkl = JD[kr, :nv], JD[kr, k], JD[kr, l]
+    Dlv, Dlk = JD[lr, :nv], JD[lr, k]
+    if l:
+        Bv, Bk = Bv + ca.mtimes(Bl, Dlv), Bk + ca.mtimes(Bl, Dlk)
+        Dkv, Dkk = Dkv + ca.mtimes(Dkl, Dlv), Dkk + ca.mtimes(Dkl, Dlk)
+    outs = ca.substitute([Bv, Bk, Dkv, Dkk], [b.z], [b.values])
     return ca.Function("chain_blocks", sym.inputs, outs, ["xdot", "x", "u", "w", "p"], ["Bv", "Bz", "Dv", "Dz"])
 
 
@@ -53,8 +67,14 @@ def _arrow_jacobian(expr, wrt):
 
 
 class BlockJacobian:
-    """``BlockJacobian(f, sizes)(xdot, x, u, w, p) -> (E, J, Bu, Bw)``: f a block_function, sizes the lengths
-    of xdot, x, u, w (dense arrays as DenseFunction(functions.lin()) gives them)."""
+    """``BlockJacobian(f, sizes)(xdot, x, u, w, p) -> (E, J, Bu, Bw)``: f a block_function, sizes the lengths of
+    xdot, x, u, w; dense arrays as DenseFunction(functions.lin()) gives them.
+
+    The unit lower triangular solve runs by levels of the cuts' dependency graph (a cut's level: one more than
+    the highest of the cuts it reads; the cuts of one level are independent): the cuts ordered by level, each
+    level's rows are one sparse-times-dense product of CSR rows with the rows already solved (forward), or with
+    the later levels in reverse (adjoint). The levels are the recursions' depth (about the nodes of the longest
+    beam twice), so a few tens of products whatever the size."""
 
     def __init__(self, f: ca.Function, sizes: tuple[int, int, int, int]):
         self.f, self.sizes = f, tuple(int(n) for n in sizes)
@@ -69,10 +89,18 @@ class BlockJacobian:
             self._buf.set_res(i, memoryview(d))
             self._data.append(d)
             self._pattern.append((np.asarray(s.row(), np.int64), np.asarray(s.colind(), np.int64), s.shape))
-        n_z = f.size_out(1)[1]
-        self._eye = sp.identity(n_z, format="csr")
-        self._cols = _nonempty_columns(self._pattern[2])  # the columns of d_v that are not empty (the v cuts read)
-        self._rows = np.unique(self._pattern[1][0])  # the rows of B_z that are not empty (rows reading cuts)
+        Dz = self._matrix(3).tocsr()
+        level = np.zeros(Dz.shape[0], np.int64)
+        for i in range(Dz.shape[0]):  # d_z is strictly lower triangular: the cuts it reads come before it
+            read = Dz.indices[Dz.indptr[i]:Dz.indptr[i + 1]]
+            if read.size:
+                level[i] = 1 + level[read].max()
+        self._order = np.argsort(level, kind="stable")  # the cuts by level
+        bounds = np.searchsorted(level[self._order], np.arange(level.max(initial=-1) + 2))
+        self._levels = [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+        Bz, Dv = self._matrix(1), self._matrix(2)
+        self._rows = np.flatnonzero(np.diff(Bz.tocsr().indptr) > 0)  # the rows that read cuts
+        self._cols = np.flatnonzero(np.diff(Dv.tocsc().indptr) > 0)  # the v the cuts read
 
     def _matrix(self, i: int) -> sp.csc_matrix:
         row, colind, shape = self._pattern[i]
@@ -84,19 +112,24 @@ class BlockJacobian:
         self._trig()
         Bv, Bz, Dv, Dz = (self._matrix(i) for i in range(4))
         R = Bv.toarray()
-        if self._rows.size and self._cols.size:
-            A = (self._eye - Dz).tocsr()
-            if self._cols.size <= self._rows.size:  # dz/dv on the columns the cuts read
-                X = spsolve_triangular(A, Dv[:, self._cols].toarray(), lower=True, unit_diagonal=True)
-                R[:, self._cols] += Bz @ X
-            else:  # adjoint: dr/dz on the rows that read cuts
-                Y = spsolve_triangular(A.T.tocsr(), Bz[self._rows].T.toarray(), lower=False, unit_diagonal=True)
-                R[self._rows] += (Dv.T @ Y).T
+        rows, cols, o = self._rows, self._cols, self._order
+        if rows.size and cols.size:
+            if cols.size <= rows.size:  # forward: X = dz/dv on the columns the cuts read, X = d_v + d_z X
+                D = Dz.tocsr()[o][:, o]
+                X = Dv.tocsr()[o][:, cols].toarray()
+                for a, b in self._levels[1:]:
+                    X[a:b] += D[a:b, :a] @ X[:a]
+                R[:, cols] += Bz.tocsr()[:, o] @ X
+            else:  # adjoint: W = dr/dz on the rows that read cuts, W^T = B_z^T + d_z^T W^T
+                DT = Dz.T.tocsr()[o][:, o]
+                WT = Bz.tocsr()[rows].T.tocsr()[o].toarray()
+                for a, b in reversed(self._levels[:-1]):
+                    WT[a:b] += DT[a:b, b:] @ WT[b:]
+                R[rows] += (Dv.T.tocsr()[:, o] @ WT).T
         n_xd, n_x, n_u, n_w = self.sizes
         a, b, c = n_xd, n_xd + n_x, n_xd + n_x + n_u
         return R[:, :a], -R[:, a:b], -R[:, b:c], -R[:, c:c + n_w]
 
 
-def _nonempty_columns(pattern) -> np.ndarray:
-    _, colind, _ = pattern
-    return np.flatnonzero(np.diff(colind) > 0)
+def _nonempty_columns(m: sp.csc_matrix) -> np.ndarray:
+    return np.flatnonzero(np.diff(m.indptr) > 0)

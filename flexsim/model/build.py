@@ -42,6 +42,7 @@ from ..spec.types import AircraftSpec
 from ..structure.aircraft import AircraftStructure, MassSet, build_aircraft_structure, mass_set
 from ..structure.assembly import ComponentStructure
 from ..structure.sections import skew
+from ..structure.cuts import GROUPS as CUT_GROUPS
 from ..structure.cuts import Cuts
 from ..structure.points import PointMap
 from .description import describe
@@ -310,7 +311,7 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     nodes = [p_k for cs in st.components for p_k in pm.body_nodes(cs.component.name)]
     nodes_all = ca.horzcat(*nodes) if nodes else ca.SX(3, 0)
     holders, rates = pm.finish(xdot[g["qd"]])
-    z_cut, z_def = pm.cuts.ordered() if pm.cuts is not None else (ca.SX(0, 1), ca.SX(0, 1))
+    z_cut, z_def, z_sizes = pm.cuts.ordered() if pm.cuts is not None else (ca.SX(0, 1), ca.SX(0, 1), ())
     strip_all = ca.horzcat(*strip_r) if strip_r else ca.SX(3, 0)
     if holders.numel():  # the exact beams' rates, all at once (points.py)
         r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, z_def = ca.substitute(
@@ -322,7 +323,7 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
         r_z, d_z = ((ca.substitute(e, alpha_eff, aeff_z) for e in (r_core, z_def)) if opened else (r_core, z_def))
         z_val, (r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, nodes_all) = ca.substitute_inplace(
             [z_cut], [z_def], [r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, nodes_all], False)
-        blocks = ChainBlocks(z_cut, d_z, r_z, z_val[0])
+        blocks = ChainBlocks(z_cut, d_z, r_z, z_val[0], dict(zip(CUT_GROUPS, z_sizes)))
     strip_r = [strip_all[:, i] for i in range(strip_all.shape[1])]
     # each open input's closure (strips: alpha_eff = C z + D alpha_qs by the lag states, or alpha_qs)
     aeff = _closure(opened, alpha_qs, x, layout)

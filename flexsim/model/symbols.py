@@ -38,12 +38,14 @@ class ChainBlocks:
     """The residual in local form (structure/cuts.py; models with exact beams): ``residual`` = B(xdot, x, u, w,
     p, z) with the cut symbols z (the beams' node states and resultants), ``definitions`` = d(xdot, x, u, w, p, z)
     with z = d (each entry reading only the z before it), both with every open input closed; ``values`` z of the
-    model's symbols (z eliminated), for evaluating the blocks' jacobians (model/block_jacobian.py)."""
+    model's symbols (z eliminated), for evaluating the blocks' jacobians (model/block_jacobian.py); ``sizes``
+    how many z of each group (cuts.GROUPS: chain, state, load, force) in their order."""
 
     z: ca.SX
     definitions: ca.SX
     residual: ca.SX
     values: ca.SX
+    sizes: dict
 
 
 @dataclass(frozen=True)

@@ -48,7 +48,9 @@ class Cuts:
         return sum(len(v) for v in self._sym.values())
 
     def ordered(self) -> tuple:
-        """(z, d): every cut symbol and its definition (column vectors), in the order of elimination."""
+        """(z, d, sizes): every cut symbol and its definition (column vectors), in the order of elimination, and
+        how many there are of each group (GROUPS' order)."""
         syms = [s for g in GROUPS for s in self._sym[g]]
         defs = [d for g in GROUPS for d in self._def[g]]
-        return (ca.vertcat(*syms), ca.vertcat(*defs)) if syms else (ca.SX(0, 1), ca.SX(0, 1))
+        sizes = tuple(len(self._sym[g]) for g in GROUPS)
+        return (ca.vertcat(*syms), ca.vertcat(*defs), sizes) if syms else (ca.SX(0, 1), ca.SX(0, 1), sizes)
