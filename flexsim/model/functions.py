@@ -52,9 +52,13 @@ class ModelFunctions:
         return self._get(f"{name}_{tag}", make)
 
     def dense(self, name: str):
-        """The function ``name`` ('lin', 'dae', 'kinetic', 'outputs', ...) evaluated into dense numpy arrays."""
+        """The function ``name`` ('lin', 'dae', 'kinetic', 'outputs', ...) evaluated into dense numpy arrays. A
+        model whose residual has a cut form (exact beams: symbols.ChainBlocks) gives lin's arrays from its local
+        blocks (lin_from_blocks: the same numbers from functions whose size grows linearly with the elements)."""
         from .evaluate import DenseFunction
 
+        if name == "lin" and self._sym.blocks is not None:
+            return self.lin_from_blocks()
         if name not in self._dense:
             self._dense[name] = DenseFunction(getattr(self, name)())
         return self._dense[name]
