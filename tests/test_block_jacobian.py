@@ -7,11 +7,11 @@ rates, gusts, controls), for the clamped HALE wing (10 elements, 16 strips, tip 
 of the parent's recursion) and on a modal parent; and a block function whose instructions grow linearly with the
 elements (10, 20, 100: the blocks are local, the O(n^2) numbers of the chain rule are made numerically)."""
 
-import casadi as ca
 import numpy as np
 import pytest
 
 import flexsim
+from flexsim.model.block_jacobian import called_instructions
 
 
 def _state(m, seed=0):
@@ -79,9 +79,9 @@ def test_beam_on_a_parent(root, inner):
 def test_block_function_grows_linearly(root, wing10):
     """Instructions of lin_blocks at 10, 20, 100 elements: a constant part (the 16 strips' local jacobians) and a
     part per element; lin's grow as n^2 (0.92M at 10 elements, 2.34M at 20, 36.4M at 100)."""
-    counts = {10: wing10.functions.lin_blocks().n_instructions()}
+    counts = {10: called_instructions(wing10.functions.lin_blocks())}
     for n in (20, 100):
-        counts[n] = _wing(root, n).functions.lin_blocks().n_instructions()
+        counts[n] = called_instructions(_wing(root, n).functions.lin_blocks())
     per_10_20 = (counts[20] - counts[10]) / 10
     per_20_100 = (counts[100] - counts[20]) / 80
     assert per_10_20 > 0

@@ -45,8 +45,45 @@ def block_function(sym: ModelSymbols) -> ca.Function:
     if l:
         Bv, Bk = Bv + ca.mtimes(Bl, Dlv), Bk + ca.mtimes(Bl, Dlk)
         Dkv, Dkk = Dkv + ca.mtimes(Dkl, Dlv), Dkk + ca.mtimes(Dkl, Dlk)
-    outs = ca.substitute([Bv, Bk, Dkv, Dkk], [b.z], [b.values])
-    return ca.Function("chain_blocks", sym.inputs, outs, ["xdot", "x", "u", "w", "p"], ["Bv", "Bz", "Dv", "Dz"])
+    o = _by_level(Dkk.sparsity()).tolist()  # the kept cuts ordered by level (BlockJacobian solves level by level)
+    local = ca.Function("chain_blocks_local", [*sym.inputs, b.z], [Bv, Bk[:, o], Dkv[o, :], Dkk[o, o]])
+    values = ca.Function("chain_values", sym.inputs, [b.values])
+    ins = [ca.MX.sym(n, sx.sparsity()) for n, sx in zip(("xdot", "x", "u", "w", "p"), sym.inputs)]
+    return ca.Function("chain_blocks", ins, local(*ins, values(*ins)), ["xdot", "x", "u", "w", "p"],
+                       ["Bv", "Bz", "Dv", "Dz"])
+
+
+def called_instructions(f: ca.Function) -> int:
+    """The instructions of the SX functions an MX function calls (each once; block_function's symbolic size)."""
+    if f.is_a("SXFunction"):
+        return f.n_instructions()
+    seen = {}
+    for i in range(f.n_instructions()):
+        node = f.instruction_MX(i)
+        if node.is_call():
+            g = node.which_function()
+            seen[g.name()] = called_instructions(g)
+    return sum(seen.values())
+
+
+def _levels(sp_dz: ca.Sparsity) -> np.ndarray:
+    """Each cut's level: one more than the highest level of the cuts it reads (0: it reads none), from d_z's
+    sparsity (strictly lower triangular in the order of the cuts)."""
+    rows, colind = np.asarray(sp_dz.row()), np.asarray(sp_dz.colind())
+    n = sp_dz.size1()
+    level = np.zeros(n, np.int64)
+    reads = [[] for _ in range(n)]
+    for j in range(n):
+        for i in rows[colind[j]:colind[j + 1]]:
+            reads[i].append(j)
+    for i in range(n):
+        if reads[i]:
+            level[i] = 1 + level[reads[i]].max()
+    return level
+
+
+def _by_level(sp_dz: ca.Sparsity) -> np.ndarray:
+    return np.argsort(_levels(sp_dz), kind="stable")
 
 
 def _arrow_jacobian(expr, wrt):
@@ -89,14 +126,10 @@ class BlockJacobian:
             self._buf.set_res(i, memoryview(d))
             self._data.append(d)
             self._pattern.append((np.asarray(s.row(), np.int64), np.asarray(s.colind(), np.int64), s.shape))
-        Dz = self._matrix(3).tocsr()
-        level = np.zeros(Dz.shape[0], np.int64)
-        for i in range(Dz.shape[0]):  # d_z is strictly lower triangular: the cuts it reads come before it
-            read = Dz.indices[Dz.indptr[i]:Dz.indptr[i + 1]]
-            if read.size:
-                level[i] = 1 + level[read].max()
-        self._order = np.argsort(level, kind="stable")  # the cuts by level
-        bounds = np.searchsorted(level[self._order], np.arange(level.max(initial=-1) + 2))
+        level = _levels(f.sparsity_out(3))  # block_function orders the cuts by level
+        if np.any(np.diff(level) < 0):
+            raise ValueError("chain_blocks: the cuts are not ordered by level")
+        bounds = np.searchsorted(level, np.arange(level.max(initial=-1) + 2))
         self._levels = [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
         Bz, Dv = self._matrix(1), self._matrix(2)
         self._rows = np.flatnonzero(np.diff(Bz.tocsr().indptr) > 0)  # the rows that read cuts
@@ -112,20 +145,20 @@ class BlockJacobian:
         self._trig()
         Bv, Bz, Dv, Dz = (self._matrix(i) for i in range(4))
         R = Bv.toarray()
-        rows, cols, o = self._rows, self._cols, self._order
+        rows, cols = self._rows, self._cols
         if rows.size and cols.size:
             if cols.size <= rows.size:  # forward: X = dz/dv on the columns the cuts read, X = d_v + d_z X
-                D = Dz.tocsr()[o][:, o]
-                X = Dv.tocsr()[o][:, cols].toarray()
+                D = Dz.tocsr()
+                X = Dv[:, cols].toarray()
                 for a, b in self._levels[1:]:
                     X[a:b] += D[a:b, :a] @ X[:a]
-                R[:, cols] += Bz.tocsr()[:, o] @ X
+                R[:, cols] += Bz @ X
             else:  # adjoint: W = dr/dz on the rows that read cuts, W^T = B_z^T + d_z^T W^T
-                DT = Dz.T.tocsr()[o][:, o]
-                WT = Bz.tocsr()[rows].T.tocsr()[o].toarray()
+                DT = Dz.T.tocsr()
+                WT = Bz.T.tocsc()[:, rows].toarray()
                 for a, b in reversed(self._levels[:-1]):
                     WT[a:b] += DT[a:b, b:] @ WT[b:]
-                R[rows] += (Dv.T.tocsr()[:, o] @ WT).T
+                R[rows] += (Dv.T.tocsr() @ WT).T
         n_xd, n_x, n_u, n_w = self.sizes
         a, b, c = n_xd, n_xd + n_x, n_xd + n_x + n_u
         return R[:, :a], -R[:, a:b], -R[:, b:c], -R[:, c:c + n_w]
