@@ -4,14 +4,13 @@ issue 23 item 1): the same E, J, Bu, Bw as ModelFunctions.lin (ca.jacobian of th
 rates, gusts, controls), for the clamped HALE wing (10 elements, 16 strips, tip load), the free HALE aircraft with
 3-element exact wings (body coupling; modal boom and tails on the body), an exact beam riding on an exact parent
 (tests/data/exact_split_cantilever.toml: the child's root on the parent's exact section, its root resultant a load
-of the parent's recursion) and on a modal parent; and a block function whose instructions grow linearly with the
-elements (10, 20, 100: the blocks are local, the O(n^2) numbers of the chain rule are made numerically)."""
+of the parent's recursion) and on a modal parent. (The block function's linear growth with the elements:
+tests/test_exact_growth.py.)"""
 
 import numpy as np
 import pytest
 
 import flexsim
-from flexsim.model.block_jacobian import called_instructions
 
 
 def _state(m, seed=0):
@@ -74,16 +73,3 @@ def test_beam_on_a_parent(root, inner):
     args = list(_state(m, 2))
     args[2] = 0.5 + 0.1 * np.arange(args[2].size)  # engine throttles: loads on the outer beam's tip
     _assert_equal(m, tuple(args))
-
-
-def test_block_function_grows_linearly(root, wing10):
-    """Instructions of lin_blocks at 10, 20, 100 elements: a constant part (the 16 strips' local jacobians) and a
-    part per element; lin's grow as n^2 (0.92M at 10 elements, 2.34M at 20, 36.4M at 100)."""
-    counts = {10: called_instructions(wing10.functions.lin_blocks())}
-    for n in (20, 100):
-        counts[n] = called_instructions(_wing(root, n).functions.lin_blocks())
-    per_10_20 = (counts[20] - counts[10]) / 10
-    per_20_100 = (counts[100] - counts[20]) / 80
-    assert per_10_20 > 0
-    assert 0.8 < per_20_100 / per_10_20 < 1.25, (counts, per_10_20, per_20_100)
-    assert counts[100] / 100 <= counts[10] / 10, counts
