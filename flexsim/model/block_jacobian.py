@@ -130,10 +130,35 @@ class BlockJacobian:
         if np.any(np.diff(level) < 0):
             raise ValueError("chain_blocks: the cuts are not ordered by level")
         bounds = np.searchsorted(level, np.arange(level.max(initial=-1) + 2))
-        self._levels = [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+        levels = [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
         Bz, Dv = self._matrix(1), self._matrix(2)
         self._rows = np.flatnonzero(np.diff(Bz.tocsr().indptr) > 0)  # the rows that read cuts
         self._cols = np.flatnonzero(np.diff(Dv.tocsc().indptr) > 0)  # the v the cuts read
+        self._forward = self._cols.size <= self._rows.size
+        # one CSR matrix per level over views of one buffer, refilled from d_z's nonzeros at each call: forward,
+        # the rows of d_z (CSR of d_z: a permutation of CasADi's column-major nonzeros); adjoint, the rows of
+        # d_z^T (its CSR is d_z's CCS as CasADi gives it). Each level's rows read only earlier (forward) or later
+        # (adjoint) levels, so each multiplies the whole solution array.
+        row, colind, shape = self._pattern[3]
+        n = shape[0]
+        if self._forward:
+            P = sp.csc_matrix((np.arange(row.size, dtype=float), row, colind), shape=shape).tocsr()
+            indptr, indices, self._perm = P.indptr, P.indices, P.data.astype(np.int64)
+            steps = levels[1:]
+        else:
+            indptr, indices, self._perm = colind, row, None
+            steps = list(reversed(levels[:-1]))
+        self._buffer = np.zeros(row.size)
+        self._steps = []
+        for a, b in steps:
+            lo, hi = int(indptr[a]), int(indptr[b])
+            if hi > lo:
+                m = sp.csr_matrix((self._buffer[lo:hi].copy(), indices[lo:hi], indptr[a:b + 1] - lo),
+                                  shape=(b - a, n))
+                m.data = self._buffer[lo:hi]  # the view (the constructor may copy)
+                self._steps.append((a, b, m))
+        if any(not np.shares_memory(m.data, self._buffer) for _, _, m in self._steps):
+            raise RuntimeError("chain_blocks: scipy copied a level's nonzeros")
 
     def _matrix(self, i: int) -> sp.csc_matrix:
         row, colind, shape = self._pattern[i]
@@ -147,17 +172,17 @@ class BlockJacobian:
         R = Bv.toarray()
         rows, cols = self._rows, self._cols
         if rows.size and cols.size:
-            if cols.size <= rows.size:  # forward: X = dz/dv on the columns the cuts read, X = d_v + d_z X
-                D = Dz.tocsr()
-                X = Dv[:, cols].toarray()
-                for a, b in self._levels[1:]:
-                    X[a:b] += D[a:b, :a] @ X[:a]
+            d = self._data[3]
+            self._buffer[:] = d if self._perm is None else d[self._perm]
+            if self._forward:  # X = dz/dv on the columns the cuts read: X = d_v + d_z X, level by level
+                X = Dv[:, cols].toarray(order="C")  # C order: each level's rows a view
+                for a, b, m in self._steps:
+                    X[a:b] += m @ X
                 R[:, cols] += Bz @ X
             else:  # adjoint: W = dr/dz on the rows that read cuts, W^T = B_z^T + d_z^T W^T
-                DT = Dz.T.tocsr()
-                WT = Bz.T.tocsc()[:, rows].toarray()
-                for a, b in reversed(self._levels[:-1]):
-                    WT[a:b] += DT[a:b, b:] @ WT[b:]
+                WT = Bz.tocsr()[rows].T.toarray(order="C")
+                for a, b, m in self._steps:
+                    WT[a:b] += m @ WT
                 R[rows] += (Dv.T.tocsr() @ WT).T
         n_xd, n_x, n_u, n_w = self.sizes
         a, b, c = n_xd, n_xd + n_x, n_xd + n_x + n_u
