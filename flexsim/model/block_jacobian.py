@@ -1,0 +1,193 @@
+"""The residual's jacobians (E, J, Bu, Bw) of a model with exact beams from the local blocks of its cut form
+(structure/cuts.py; issue 23 item 1): the same numbers as ``ca.jacobian`` of the whole residual (functions.lin),
+from functions whose size grows linearly with the elements.
+
+With the cut symbols z (the beams' node states, chain nodes and tip-to-root resultants) the residual is
+r = B(v, z) and z = d(v, z), v = [xdot, x, u, w]; each of B and d reads only a few neighbouring z, so their
+jacobians B_v, B_z, d_v, d_z have O(n) nonzeros and CasADi builds them in O(n) (sparse SX). d_z is strictly lower
+triangular in the order of the cuts, so by the implicit-function theorem (the chain rule of the recursion)
+
+    dz/dv = (I - d_z)^-1 d_v,        dr/dv = B_v + B_z (I - d_z)^-1 d_v,
+
+one sparse unit-triangular solve (by levels, numpy and scipy.sparse), on the side with fewer right-hand sides:
+the columns of d_v that are not empty, or (adjoint) the rows of B_z. The product has O(n^2) numbers (every node state depends on every
+element inboard of it), but each costs a few flops, not an expression of its own. E = dr/dxdot, J = -dr/dx,
+Bu = -dr/du, Bw = -dr/dw as functions.lin gives them (dense numpy arrays).
+"""
+
+from __future__ import annotations
+
+import casadi as ca
+import numpy as np
+import scipy.sparse as sp
+
+from .symbols import ModelSymbols
+
+
+def block_function(sym: ModelSymbols) -> ca.Function:
+    """(xdot, x, u, w, p) -> (B_v, B_z, d_v, d_z) at z = z(v) (sparse), v = [xdot, x, u, w], z the cuts other
+    than the loads on the beams' points: those read no other load, so they are eliminated here by sparse products
+    of their local blocks (z_l = d_lv v + d_lk z_k; B and the resultants then read the node states through them),
+    which leaves the triangular solve to the chain, node states and resultants (a third of the cuts)."""
+    b = sym.blocks
+    v = ca.vertcat(sym.xdot, sym.x, sym.u, sym.w)
+    nv, vz = v.numel(), ca.vertcat(v, b.z)
+    JB, JD = _arrow_jacobian(b.residual, vz), _arrow_jacobian(b.definitions, vz)
+    at, leaf = 0, np.zeros(b.z.numel(), bool)
+    for g, n in b.sizes.items():
+        leaf[at:at + n] = g == "load"
+        at += n
+    k, l = (np.flatnonzero(~leaf) + nv).tolist(), (np.flatnonzero(leaf) + nv).tolist()
+    kr, lr = (np.asarray(k) - nv).tolist(), (np.asarray(l) - nv).tolist()
+    Bv, Bk, Bl = JB[:, :nv], JB[:, k], JB[:, l]
+    Dkv, Dkk, Dkl = JD[kr, :nv], JD[kr, k], JD[kr, l]
+    Dlv, Dlk = JD[lr, :nv], JD[lr, k]
+    if l:
+        Bv, Bk = Bv + ca.mtimes(Bl, Dlv), Bk + ca.mtimes(Bl, Dlk)
+        Dkv, Dkk = Dkv + ca.mtimes(Dkl, Dlv), Dkk + ca.mtimes(Dkl, Dlk)
+    o = _by_level(Dkk.sparsity()).tolist()  # the kept cuts ordered by level (BlockJacobian solves level by level)
+    local = ca.Function("chain_blocks_local", [*sym.inputs, b.z], [Bv, Bk[:, o], Dkv[o, :], Dkk[o, o]])
+    values = ca.Function("chain_values", sym.inputs, [b.values])
+    ins = [ca.MX.sym(n, sx.sparsity()) for n, sx in zip(("xdot", "x", "u", "w", "p"), sym.inputs)]
+    return ca.Function("chain_blocks", ins, local(*ins, values(*ins)), ["xdot", "x", "u", "w", "p"],
+                       ["Bv", "Bz", "Dv", "Dz"])
+
+
+def called_instructions(f: ca.Function) -> int:
+    """The instructions of the SX functions an MX function calls (each once; block_function's symbolic size)."""
+    if f.is_a("SXFunction"):
+        return f.n_instructions()
+    seen = {}
+    for i in range(f.n_instructions()):
+        node = f.instruction_MX(i)
+        if node.is_call():
+            g = node.which_function()
+            seen[g.name()] = called_instructions(g)
+    return sum(seen.values())
+
+
+def _levels(sp_dz: ca.Sparsity) -> np.ndarray:
+    """Each cut's level: one more than the highest level of the cuts it reads (0: it reads none), from d_z's
+    sparsity (strictly lower triangular in the order of the cuts)."""
+    rows, colind = np.asarray(sp_dz.row()), np.asarray(sp_dz.colind())
+    n = sp_dz.size1()
+    level = np.zeros(n, np.int64)
+    reads = [[] for _ in range(n)]
+    for j in range(n):
+        for i in rows[colind[j]:colind[j + 1]]:
+            reads[i].append(j)
+    for i in range(n):
+        if reads[i]:
+            level[i] = 1 + level[reads[i]].max()
+    return level
+
+
+def _by_level(sp_dz: ca.Sparsity) -> np.ndarray:
+    return np.argsort(_levels(sp_dz), kind="stable")
+
+
+def _arrow_jacobian(expr, wrt):
+    """ca.jacobian(expr, wrt) with its dense rows (the body's equations: sums of every load) taken apart: with
+    them, no two columns could share a seed (and no two rows, where every row reads the body states), so
+    CasADi's colouring would seed each column alone; without them the sparse rows colour well, the few dense
+    ones take a seed each in reverse mode (the arrowhead pattern)."""
+    counts = np.diff(np.asarray(ca.jacobian_sparsity(expr, wrt).T.colind()))  # nonzeros per row
+    if not counts.size:
+        return ca.jacobian(expr, wrt)
+    dense = counts > 8 * max(float(np.median(counts)), 1.0) + 16
+    if not dense.any() or dense.all():
+        return ca.jacobian(expr, wrt)
+    thin, thick = np.flatnonzero(~dense), np.flatnonzero(dense)
+    J = ca.vertcat(ca.jacobian(expr[thin.tolist()], wrt), ca.jacobian(expr[thick.tolist()], wrt))
+    order = np.argsort(np.concatenate([thin, thick]))
+    return J[order.tolist(), :]
+
+
+class BlockJacobian:
+    """``BlockJacobian(f, sizes)(xdot, x, u, w, p) -> (E, J, Bu, Bw)``: f a block_function, sizes the lengths of
+    xdot, x, u, w; dense arrays as DenseFunction(functions.lin()) gives them.
+
+    The unit lower triangular solve runs by levels of the cuts' dependency graph (a cut's level: one more than
+    the highest of the cuts it reads; the cuts of one level are independent): the cuts ordered by level, each
+    level's rows are one sparse-times-dense product of CSR rows with the rows already solved (forward), or with
+    the later levels in reverse (adjoint). The levels are the recursions' depth (about the nodes of the longest
+    beam twice), so a few tens of products whatever the size."""
+
+    def __init__(self, f: ca.Function, sizes: tuple[int, int, int, int]):
+        self.f, self.sizes = f, tuple(int(n) for n in sizes)
+        self._buf, self._trig = f.buffer()
+        self._in = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
+        for i, a in enumerate(self._in):
+            self._buf.set_arg(i, memoryview(a))
+        self._data, self._pattern = [], []
+        for i in range(f.n_out()):
+            s = f.sparsity_out(i)
+            d = np.zeros(s.nnz())
+            self._buf.set_res(i, memoryview(d))
+            self._data.append(d)
+            self._pattern.append((np.asarray(s.row(), np.int64), np.asarray(s.colind(), np.int64), s.shape))
+        level = _levels(f.sparsity_out(3))  # block_function orders the cuts by level
+        if np.any(np.diff(level) < 0):
+            raise ValueError("chain_blocks: the cuts are not ordered by level")
+        bounds = np.searchsorted(level, np.arange(level.max(initial=-1) + 2))
+        levels = [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:]) if b > a]
+        Bz, Dv = self._matrix(1), self._matrix(2)
+        self._rows = np.flatnonzero(np.diff(Bz.tocsr().indptr) > 0)  # the rows that read cuts
+        self._cols = np.flatnonzero(np.diff(Dv.tocsc().indptr) > 0)  # the v the cuts read
+        self._forward = self._cols.size <= self._rows.size
+        # one CSR matrix per level over views of one buffer, refilled from d_z's nonzeros at each call: forward,
+        # the rows of d_z (CSR of d_z: a permutation of CasADi's column-major nonzeros); adjoint, the rows of
+        # d_z^T (its CSR is d_z's CCS as CasADi gives it). Each level's rows read only earlier (forward) or later
+        # (adjoint) levels, so each multiplies the whole solution array.
+        row, colind, shape = self._pattern[3]
+        n = shape[0]
+        if self._forward:
+            P = sp.csc_matrix((np.arange(row.size, dtype=float), row, colind), shape=shape).tocsr()
+            indptr, indices, self._perm = P.indptr, P.indices, P.data.astype(np.int64)
+            steps = levels[1:]
+        else:
+            indptr, indices, self._perm = colind, row, None
+            steps = list(reversed(levels[:-1]))
+        self._buffer = np.zeros(row.size)
+        self._steps = []
+        for a, b in steps:
+            lo, hi = int(indptr[a]), int(indptr[b])
+            if hi > lo:
+                m = sp.csr_matrix((self._buffer[lo:hi].copy(), indices[lo:hi], indptr[a:b + 1] - lo),
+                                  shape=(b - a, n))
+                m.data = self._buffer[lo:hi]  # the view (the constructor may copy)
+                self._steps.append((a, b, m))
+        if any(not np.shares_memory(m.data, self._buffer) for _, _, m in self._steps):
+            raise RuntimeError("chain_blocks: scipy copied a level's nonzeros")
+
+    def _matrix(self, i: int) -> sp.csc_matrix:
+        row, colind, shape = self._pattern[i]
+        return sp.csc_matrix((self._data[i], row, colind), shape=shape)
+
+    def __call__(self, *args):
+        for dst, a in zip(self._in, args):
+            dst[:] = np.asarray(a, dtype=float).ravel()
+        self._trig()
+        Bv, Bz, Dv, Dz = (self._matrix(i) for i in range(4))
+        R = Bv.toarray()
+        rows, cols = self._rows, self._cols
+        if rows.size and cols.size:
+            d = self._data[3]
+            self._buffer[:] = d if self._perm is None else d[self._perm]
+            if self._forward:  # X = dz/dv on the columns the cuts read: X = d_v + d_z X, level by level
+                X = Dv[:, cols].toarray(order="C")  # C order: each level's rows a view
+                for a, b, m in self._steps:
+                    X[a:b] += m @ X
+                R[:, cols] += Bz @ X
+            else:  # adjoint: W = dr/dz on the rows that read cuts, W^T = B_z^T + d_z^T W^T
+                WT = Bz.tocsr()[rows].T.toarray(order="C")
+                for a, b, m in self._steps:
+                    WT[a:b] += m @ WT
+                R[rows] += (Dv.T.tocsr() @ WT).T
+        n_xd, n_x, n_u, n_w = self.sizes
+        a, b, c = n_xd, n_xd + n_x, n_xd + n_x + n_u
+        return R[:, :a], -R[:, a:b], -R[:, b:c], -R[:, c:c + n_w]
+
+
+def _nonempty_columns(m: sp.csc_matrix) -> np.ndarray:
+    return np.flatnonzero(np.diff(m.indptr) > 0)
