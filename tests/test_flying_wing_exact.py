@@ -98,10 +98,12 @@ def test_case_b_flutter_speed(res):
     assert entry(res, "case b, exact wings")["speed_m_s"] == pytest.approx(PAPER["case b"][0], rel=SPEED_TOL)
 
 
-@pytest.mark.xfail(strict=True, reason="flexsim's case b flutter frequency with exact wings is 34.32 rad/s "
-                   "(-27 %), the first symmetric chordwise bending (38.6 rad/s at 22 m/s, falling with speed) "
-                   "coupled with flap bending, torsion and body pitch (tip 0.89 m down); modal wings: "
-                   "57.13 rad/s (+21 %), the first symmetric torsion")
+@pytest.mark.xfail(strict=True, reason="flexsim's first case b flutter with exact wings is the short period's "
+                   "body-freedom flutter at 25.68 m/s, 7.77 rad/s (-84 %; modal wings the same, 25.30 m/s, "
+                   "7.77 rad/s); the elastic crossing after it, the first symmetric chordwise bending at 85.87 m/s "
+                   "(38.6 rad/s at 22 m/s, falling with speed, coupled with flap bending, torsion and body pitch), "
+                   "has 34.32 rad/s (-27 %); modal wings' elastic crossing: the first symmetric torsion at "
+                   "102.8 m/s, 57.13 rad/s (+21 %)")
 def test_case_b_flutter_frequency(res):
     assert entry(res, "case b, exact wings")["frequency_rad_s"] == pytest.approx(PAPER["case b"][1], rel=FREQ_TOL)
 
@@ -120,7 +122,7 @@ def test_case_b_mode_mixes_in_and_out_of_plane_bending_with_the_body(res):
 
 
 @pytest.mark.xfail(strict=True, reason="flexsim's first instabilities with exact wings are at <= 20 m/s (case a) and "
-                   "25.7 m/s (case b, the longitudinal oscillation at 8.7 rad/s; modal wings 25.3 m/s): the "
+                   "25.68 m/s (case b, the short period's body-freedom flutter at 7.77 rad/s; modal wings 25.30 m/s): the "
                    "outboard engines delay it by a quarter, not by the paper's factor 2.2")
 def test_outboard_engines_delay_the_instability(res):
     """Sec. 6: 88 m/s with the engines at (0.6, 0.9) against 40.8 m/s at (0, 0.5)."""
