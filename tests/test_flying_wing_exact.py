@@ -67,12 +67,12 @@ def trims(res, step):
 # ------------------------------------------------------------------ Table 4 and sec. 6: the two cases
 
 @pytest.mark.xfail(strict=True, reason="with exact wings, as with modal ones, flexsim's flexible aircraft at the "
-                   "paper's c.g. (read at O) is unstable from the lowest speed, 20 m/s: the longitudinal oscillation "
-                   "(short period with the first symmetric bending) at 6.1 rad/s, Re +0.95 /s (modal wings: "
-                   "6.2 rad/s, +1.02 /s), aperiodic above 35 m/s; the exact beams do not move the flexible aircraft's "
-                   "neutral point behind the c.g.; of the candidates only the c.g. reading (reference point at the "
-                   "apex) "
-                   "moves the first instability above 35 m/s (examples/flying_wing_instability_causes.py)")
+                   "paper's c.g. (read at O) is unstable from the lowest speed, 20 m/s: the short period with the "
+                   "first symmetric bending at 6.06 rad/s, Re +0.95 /s (modal wings: 6.19 rad/s, +1.02 /s), "
+                   "aperiodic above 35 m/s; a body-freedom flutter by flexsim's rule (without the structure's "
+                   "inertia the root is stable at 20 m/s, -0.50 + 4.66j /s; modal -0.48 + 4.81j), so not a static "
+                   "margin lost; of the candidates only the c.g. reading (reference point at the apex) moves the "
+                   "first instability above 35 m/s (examples/flying_wing_instability_causes.py)")
 def test_case_a_body_freedom_flutter_speed(res):
     assert onset(res, "case a, exact wings") == pytest.approx(PAPER["case a"][0], rel=SPEED_TOL)
 
