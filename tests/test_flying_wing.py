@@ -69,16 +69,16 @@ def map_speeds(res):
 # ------------------------------------------------------------------ Table 4 and sec. 6: the two cases
 
 @pytest.mark.xfail(strict=True, reason="flexsim's flexible aircraft at the paper's c.g. (read at O) is unstable "
-                   "from the lowest speed of the sweep, 20 m/s: a longitudinal oscillation (short period with the "
-                   "first symmetric bending, 6.2 rad/s, Re +1.0 /s at 20 m/s) that turns aperiodic above 35 m/s; "
-                   "with the estimated planform and mass it needs the wing's dynamics (the residualized aircraft, "
-                   "stability/quasi_static.py, is stable at 20 and 30 m/s). The cause is the reading of the paper's "
-                   "c.g. statement "
-                   "(examples/flying_wing_instability_causes.py): "
-                   "with the reference point at the apex the first instability is at 42.3 m/s; the mass estimates "
-                   "(centre mass 100 or 300 kg with the c.g. held, its Iyy x 2), the planform's sweep +-5 deg, Peters "
-                   "inflow and exact wings leave it at or below 22 m/s, and b2 read aft (c.g. 1 m ahead of O) trims "
-                   "at no speed")
+                   "from the lowest speed of the sweep, 20 m/s: the short period with the first symmetric bending "
+                   "(6.19 rad/s, Re +1.02 /s at 20 m/s) that turns aperiodic above 35 m/s, a body-freedom flutter by "
+                   "flexsim's rule (without the structure's inertia the root is stable at 20 m/s, -0.48 + 4.81j /s; "
+                   "the residualized aircraft, stability/quasi_static.py, is stable at 20 and 30 m/s), not a lost "
+                   "static margin. The cause is the reading of the paper's c.g. statement "
+                   "(examples/flying_wing_instability_causes.py): with the reference point at the apex the first "
+                   "instability is the short period's body-freedom flutter at 42.27 m/s (17.18 rad/s); b3 down, "
+                   "Peters inflow and exact wings leave it at or below 20 m/s (the same body-freedom flutter, "
+                   "5.6-6.2 rad/s), the mass estimates (centre mass 100 or 300 kg with the c.g. held, its Iyy x 2) "
+                   "at or below 22 m/s, and b2 read aft trims at no speed")
 def test_case_a_body_freedom_flutter_speed(res):
     assert onset(res, "case a") == pytest.approx(40.8, rel=TOL)
 
@@ -110,7 +110,9 @@ BFF_B = ("flexsim's first flutter of case b is a body-freedom flutter at 25.30 m
          "with the structure's dynamics (without its inertia the root is stable, -1.94 + 5.86j /s; "
          "stability/sweep.py body_freedom), the same kind of low-speed instability as case a's; the elastic "
          "crossing after it, wing sym torsion 1 at 102.8 m/s and 57.1 rad/s (+16.8 %, +21.2 %), is no longer the "
-         "first")
+         "first; of the candidates (examples/flying_wing_instability_causes.py) the wings' sweep +5 deg (c.g. "
+         "held) moves the first instability to 45.4 m/s (the first symmetric bending with the short period, "
+         "19.95 rad/s), sweep -5 deg makes the aircraft statically unstable at 20 m/s")
 
 
 @pytest.mark.xfail(strict=True, reason=BFF_B)
