@@ -112,7 +112,8 @@ BFF_B = ("flexsim's first flutter of case b is a body-freedom flutter at 25.30 m
          "crossing after it, wing sym torsion 1 at 102.8 m/s and 57.1 rad/s (+16.8 %, +21.2 %), is no longer the "
          "first; of the candidates (examples/flying_wing_instability_causes.py) the apex reading of the c.g. "
          "moves the first instability to 93.43 m/s (elastic flutter of the first symmetric bendings, 35.00 rad/s; "
-         "exact wings 83.60 m/s, 31.32 rad/s), the wings' sweep +5 deg (c.g. "
+         "exact wings 83.60 m/s, 31.32 rad/s), a 100 kg centre mass (c.g. held) to 58.36 m/s (elastic, "
+         "19.49 rad/s), the wings' sweep +5 deg (c.g. "
          "held) moves the first instability to 45.4 m/s (the first symmetric bending with the short period, "
          "19.95 rad/s), sweep -5 deg makes the aircraft statically unstable at 20 m/s")
 
