@@ -78,7 +78,8 @@ def map_speeds(res):
                    "instability is the short period's body-freedom flutter at 42.27 m/s (17.18 rad/s); b3 down, "
                    "Peters inflow and exact wings leave it at or below 20 m/s (the same body-freedom flutter, "
                    "5.6-6.2 rad/s), the mass estimates (centre mass 100 or 300 kg with the c.g. held, its Iyy x 2) "
-                   "at or below 22 m/s, and b2 read aft trims at no speed")
+                   "at or below 21 m/s, the wings' sweep +5 deg (c.g. held) at 27.8 m/s (-5 deg: statically unstable), "
+                   "and b2 read aft trims at no speed")
 def test_case_a_body_freedom_flutter_speed(res):
     assert onset(res, "case a") == pytest.approx(40.8, rel=TOL)
 
