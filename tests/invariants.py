@@ -6,6 +6,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from flexsim.model.kinematics import c_bi
+from flexsim.simulate.functions import SimulationFunctions
 
 
 def energy_and_momenta(model, states) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -35,14 +36,17 @@ def energy_and_momenta(model, states) -> tuple[np.ndarray, np.ndarray, np.ndarra
 def direct_rates(model, p):
     """(t, x) -> xdot of the model at rest in still air (no controls, no wind) at parameters p: its explicit
     rows and its dynamic rows E_dd nu' = rhs_d solved directly at each call, for an integrator independent of
-    flexsim's marches (scipy's DOP853)."""
-    f, dyn = model.functions.parametric_rhs()
+    flexsim's marches (scipy's DOP853). The model's parametric right-hand side is evaluated compiled to machine
+    code (the same expressions; the virtual machine without a C compiler) through CasADi's buffer API: a tight
+    DOP853 march calls it about 10^5 times, which in the virtual machine with numpy conversions cost 50 s."""
+    ev, dyn = SimulationFunctions(model).rhs(None, compile=True)
+    f = ev.buffer
     u, w = np.zeros(len(model.controls)), np.zeros(model.n_wind)
 
     def rates(t, x):
-        expl, Edd, rhs = (np.asarray(a) for a in f(x, u, w, p))
-        out = expl.ravel().copy()
-        out[dyn] = np.linalg.solve(Edd, rhs.ravel())
+        expl, Edd, rhs = f(x, u, w, p)
+        out = expl[:, 0].copy()
+        out[dyn] = np.linalg.solve(Edd, rhs[:, 0])
         return out
 
     return rates
