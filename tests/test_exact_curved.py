@@ -58,6 +58,35 @@ def test_unloaded_beam_is_the_arc_of_its_curvature(root):
     assert p[-1] == pytest.approx([R, 0.0, R], abs=1e-12 * L)
 
 
+def test_curved_shapes_are_the_jacobians_of_the_chain(root):
+    """shapes() of a curved, extensible beam (flap and chord curvature; strain_beam.py: the chain linearized
+    element by element in numbers) against CasADi's jacobian of eq. (1)'s symbolic chain at q = 0, at nodes and
+    inside elements, with offsets from the elastic axis: equal to 1e-12."""
+    import casadi as ca
+
+    from flexsim.structure.strain_beam import StrainBeam
+
+    over = {"component.wing.n_elements": 8, "component.wing.station.1.curvature_flap": 0.05,
+            "component.wing.station.2.curvature_flap": 0.02, "component.wing.station.2.curvature_chord": 0.03,
+            "component.wing.station.1.EA": 1e5, "component.wing.station.2.EA": 1e5}
+    c = flexsim.load_aircraft(root / "tests" / "data" / "exact_cantilever.toml", over).components[0]
+    b = StrainBeam.of(c)
+    assert b.curved and "axial" in b.motions
+    s = np.concatenate([np.linspace(0.0, L, 11), b.s])
+    delta = np.random.default_rng(1).uniform(-0.3, 0.3, (s.size, 3))
+    S, R = b.shapes(s, delta)
+    q = ca.SX.sym("q", b.n)
+    chain = b.chain(q)
+    for i, (si, di) in enumerate(zip(s, delta)):
+        Lam, p = b.section(chain, float(si))
+        J = ca.Function("j", [q], [ca.jacobian(ca.vertcat(p + ca.mtimes(Lam, ca.DM(di)), ca.vec(Lam)), q),
+                                   ca.vec(Lam)])
+        Jv, Lam0 = (np.asarray(a) for a in J(np.zeros(b.n)))
+        W = np.einsum("ijn,kj->ikn", Jv[3:].reshape(3, 3, b.n, order="F"), Lam0.reshape(3, 3, order="F"))
+        assert np.abs(S[i] - Jv[:3]).max() < 1e-12 * L
+        assert np.abs(R[i] - np.stack([W[2, 1], W[0, 2], W[1, 0]])).max() < 1e-12
+
+
 def test_tip_couple_straightens_the_curved_beam(root):
     """A half circle (curvature pi / L) under the follower tip couple M = -EI pi / L: the strain kappa - kappa0
     cancels everywhere and the beam is straight, its tip at (L, 0, 0) (the curvature is stress-free: the

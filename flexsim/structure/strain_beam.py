@@ -468,26 +468,56 @@ class StrainBeam:
         return S, R
 
     def _curved_shapes(self, s: np.ndarray, delta) -> tuple[np.ndarray, np.ndarray]:
-        """shapes() of a curved beam: d(p + Lambda delta)/dq and the rotation vectors of dLambda/dq Lambda^T."""
+        """shapes() of a curved beam: d(p + Lambda delta)/dq and the rotation vectors phi of [phi x] = dLambda/dq
+        Lambda^T at q = 0, in numbers, one element's coordinates at a time (O(P n)): with G the left jacobian of
+        the exponential map (module docstring, eq. (2)'s virtual rotation and displacement), a rotation
+        coordinate of element e (material axis a) turns every section outboard of node e + 1 by phi = Lambda_e
+        G(theta0_e) a and moves its point by L_e Lambda_e Dg(theta0_e) a + phi x (p - p_e+1); inside element e,
+        at sigma = f L_e, phi = f Lambda_e G(f theta0_e) a and dp = f sigma Lambda_e Dg(f theta0_e) a. An
+        elongation e_e carries the outboard points by Lambda_e g(theta0_e) and those inside by f Lambda_e
+        g(f theta0_e). Equal (to rounding, 1e-15) to CasADi's jacobian of eq. (1)'s chain."""
         d = np.zeros((s.size, 3)) if delta is None else np.broadcast_to(np.asarray(delta, float), (s.size, 3))
-        q = ca.SX.sym("q", self.n)
-        chain = self.chain(q)
-        outs = []
-        for si, di in zip(s, d):
-            Lam, p = self.section(chain, float(si))
-            outs += [p + ca.mtimes(Lam, ca.DM(di)), ca.reshape(Lam, 9, 1)]
-        v = ca.vertcat(*outs)
-        f = ca.Function("curved_shapes", [q], [ca.jacobian(v, q), v])
-        J, val = (np.asarray(a) for a in f(np.zeros(self.n)))
+        ne, L = self.n_elements, np.diff(self.s)
+        E, g, G, Dg = _element_jacobians(self.theta0)
+        Lam, p = [np.eye(3)], [np.zeros(3)]
+        for k in range(ne):
+            p.append(p[k] + L[k] * Lam[k] @ g[k])
+            Lam.append(Lam[k] @ E[k])
+        # each point: the element it is in (k, fraction f; f = 0 at a node, which the chain gives exactly)
+        k_pt, f_pt = np.zeros(s.size, int), np.zeros(s.size)
+        for i, si in enumerate(s):
+            at_node = np.flatnonzero(np.abs(self.s - si) <= 1e-12 * self.s[-1])
+            if at_node.size:
+                k_pt[i] = at_node[0]
+            else:
+                k, sigma = self.element_of(float(si))
+                k_pt[i], f_pt[i] = k, sigma / float(L[k])
+        inner = f_pt > 0.0
+        ki = np.minimum(k_pt, ne - 1)
+        Ef, gf, Gf, Dgf = _element_jacobians(self.theta0[ki] * f_pt[:, None])
+        Lam_k, p_k = np.array(Lam)[k_pt], np.array(p)[k_pt]
+        Lam_s = np.where(inner[:, None, None], Lam_k @ Ef, Lam_k)
+        p_s = np.where(inner[:, None], p_k + (f_pt * L[ki])[:, None] * np.einsum("pij,pj->pi", Lam_k, gf), p_k)
+        arm = np.einsum("pij,pj->pi", Lam_s, d)  # Lambda delta
         S, R = np.zeros((s.size, 3, self.n)), np.zeros((s.size, 3, self.n))
-        for i in range(s.size):
-            S[i] = J[12 * i:12 * i + 3]
-            Lam0 = val[12 * i + 3:12 * i + 12, 0].reshape(3, 3, order="F")
-            dL = J[12 * i + 3:12 * i + 12].reshape(3, 3, self.n, order="F")
-            W = np.einsum("ijn,kj->ikn", dL, Lam0)  # [phi x] per coordinate
-            R[i] = np.stack([W[2, 1], W[0, 2], W[1, 0]])
+        for m in self.motions:
+            for e in range(ne):
+                j = self._index(m, e)
+                out = k_pt > e  # outboard of node e + 1 (or at it)
+                here = inner & (k_pt == e)
+                sig = f_pt[here] * L[e]
+                if m == "axial":
+                    S[out, :, j] = Lam[e] @ g[e]
+                    S[here, :, j] = f_pt[here, None] * np.einsum("ij,pj->pi", Lam[e], gf[here])
+                    continue
+                axis, sign = _AXIS[m]
+                phi = sign * Lam[e] @ G[e][:, axis]
+                R[out, :, j] = phi
+                S[out, :, j] = sign * L[e] * Lam[e] @ Dg[e][:, axis] + np.cross(phi, p_s[out] - p[e + 1])
+                R[here, :, j] = sign * f_pt[here, None] * np.einsum("ij,pj->pi", Lam[e], Gf[here][:, :, axis])
+                S[here, :, j] = sign * (f_pt[here] * sig)[:, None] * np.einsum("ij,pj->pi", Lam[e], Dgf[here][:, :, axis])
+        S += np.cross(R, arm[:, :, None], axis=1)  # dLambda delta = phi x Lambda delta
         return S, R
-
 
 def _element_numbers(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """_element's (E(t), G(t) e_1) in numbers (numpy), by the same series, for one rotation vector t (3,) or
@@ -504,6 +534,30 @@ def _element_numbers(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     e1[..., 0] = 1.0
     g = e1 + c2 * S[..., :, 0] + c3 * S2[..., :, 0]
     return E, g
+
+
+def _element_jacobians(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """element_function's (E, g, G, Dg) in numbers (numpy, the same series) for rotation vectors t (..., 3):
+    (..., 3, 3), (..., 3), (..., 3, 3), (..., 3, 3)."""
+    t = np.asarray(t, float)
+    x = np.einsum("...i,...i->...", t, t)
+    z = np.zeros_like(x)
+    S = np.stack([np.stack([z, -t[..., 2], t[..., 1]], -1), np.stack([t[..., 2], z, -t[..., 0]], -1),
+                  np.stack([-t[..., 1], t[..., 0], z], -1)], -2)
+    S2 = S @ S
+    c = [np.asarray(_series(x, k))[..., None] for k in (1, 2, 3)]
+    c_1 = [np.asarray(_series_derivative(x, k, 1))[..., None] for k in (1, 2, 3)]
+    eye = np.eye(3)
+    e1 = np.zeros(t.shape)
+    e1[..., 0] = 1.0
+    cross_e1 = np.stack([z, t[..., 2], -t[..., 1]], -1)  # t x e_1
+    E = eye + c[0][..., None] * S + c[1][..., None] * S2
+    G = eye + c[1][..., None] * S + c[2][..., None] * S2
+    g = c[0] * e1 + c[1] * cross_e1 + c[2] * t[..., :1] * t
+    X1 = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]])
+    Dg = (2 * (c_1[0] * e1 + c_1[1] * cross_e1 + c_1[2] * t[..., :1] * t)[..., :, None] * t[..., None, :]
+          + c[1][..., None] * X1 + c[2][..., None] * (t[..., :, None] * e1[..., None, :] + t[..., :1, None] * eye))
+    return E, g, G, Dg
 
 
 def _mean_tangent_closed(t: np.ndarray) -> np.ndarray:
