@@ -14,6 +14,13 @@ OFF = {"downwash.enabled": False, "component.fuselage_fore.slender_body.enabled"
        "component.fuselage_aft.slender_body.enabled": False}
 
 
+@pytest.fixture(scope="module")
+def transport(root):
+    """aircraft/generic_transport.toml as the file has it (downwash with its delay, slender bodies), strips
+    quasi-steady: one build for the tests below that read it unchanged."""
+    return build_model(load_aircraft(root / "aircraft" / "generic_transport.toml"), "qs")
+
+
 def test_far_wake_of_an_elliptic_wing():
     """Far behind an elliptically loaded wing the downwash at the centreline is twice the induced velocity at the
     wing: eps = 2 C_L / (pi AR) (Prandtl's lifting line)."""
@@ -62,7 +69,7 @@ def test_munk_moment_of_the_closed_fuselage(root):
     assert abs(d[3]) < 1e-9 * q * vol and abs(d[5]) < 1e-9 * q * vol
 
 
-def test_switched_off_parts_are_the_model_without_them(root):
+def test_switched_off_parts_are_the_model_without_them(root, transport):
     """enabled = false on every part gives the residual of the aircraft file without the tables."""
     path = root / "aircraft" / "generic_transport.toml"
     spec = load_aircraft(path, OFF)
@@ -73,19 +80,18 @@ def test_switched_off_parts_are_the_model_without_them(root):
     x[m.layout.groups["V"]] = [240.0, 1.0, 5.0]
     u = 1e-2 * rng.standard_normal(len(m.controls))
     w = rng.standard_normal(m.n_wind)
-    on = build_model(load_aircraft(path), "qs")
+    on = transport
     E0, f0 = (np.array(v) for v in m.functions.dae()(x, u, w, [0.46, 1.6, 9.81, 1.0]))
     E1, f1 = (np.array(v) for v in on.functions.dae()(x, u, w, [0.46, 1.6, 9.81, 1.0]))
     assert not np.allclose(f0, f1)  # the parts act when on
 
 
-def test_gradient_downwash_at_the_tail(root):
+def test_gradient_downwash_at_the_tail(transport):
     """model = 'gradient': the tailplane strips' angle of attack falls by d eps/d alpha = (d eps/d C_L) C_L,alpha,w
     of the angle of attack; the wing's own strips see none of it."""
     import casadi as ca
 
-    spec = load_aircraft(root / "aircraft" / "generic_transport.toml")
-    m = build_model(spec, "qs")
+    m = transport
     s = m.functions.symbols()
     f = ca.Function("a", [s.x, s.u, s.w, s.p], [s.quasi_steady])
     x = np.zeros(m.layout.n)
@@ -130,11 +136,12 @@ def test_slender_body_only_on_a_fuselage(root, tmp_path):
         load_aircraft(bad)
 
 
-def test_the_wake_delay_acts_through_the_rigid_body_rates_only(root):
+def test_the_wake_delay_acts_through_the_rigid_body_rates_only(root, transport):
     """The delay (eq. 3 of aero/downwash.py) is the only xdot in the wake: switching it off changes E(x) only in
     the columns of the body velocities and rates, and there it adds pitch damping-like terms at the tailplane."""
     path = root / "aircraft" / "generic_transport.toml"
-    models = [build_model(load_aircraft(path, {"downwash.lag": lag}), "qs") for lag in (True, False)]
+    assert transport.spec.downwash.lag  # the file's default: the delay on
+    models = [transport, build_model(load_aircraft(path, {"downwash.lag": False}), "qs")]
     lay = models[0].layout
     x = np.zeros(lay.n)
     x[lay.groups["V"]] = [240.0, 0.0, 4.0]
