@@ -56,6 +56,12 @@ def beam(root):
 
 
 @pytest.fixture(scope="module")
+def free_beams(root):
+    """tests/data/exact_free.toml: a body with three exact beams, no aerodynamics (two tests)."""
+    return flexsim.build_model(flexsim.load_aircraft(root / "tests" / "data" / "exact_free.toml"), "qs")
+
+
+@pytest.fixture(scope="module")
 def follower(root):
     return _model(root, **{"engine.lift.follows_structure": True})
 
@@ -196,13 +202,13 @@ def test_goland_flutter_and_divergence_of_the_exact_beam(goland):
     assert ex.divergence.speed == pytest.approx(mo.divergence.speed, rel=3e-3)
 
 
-def test_free_exact_beams_conserve_energy_and_momentum(root):
+def test_free_exact_beams_conserve_energy_and_momentum(free_beams):
     """A body with three exact-beam components thrown, spinning and vibrating at large amplitude (element
     rotations near 0.3 rad: the tips move by about a third of the span), no aerodynamics, gravity or damping:
     T + U, the inertial linear momentum and the angular momentum about the inertial origin constant to 1e-6
     over 10 s (DOP853, rtol 1e-10), while the aircraft tumbles."""
 
-    model = flexsim.build_model(flexsim.load_aircraft(root / "tests" / "data" / "exact_free.toml"), "qs")
+    model = free_beams
     lay = model.layout
     X = tumble_conserving(model, seed=3, q_amplitude=0.3, t_end=10.0)
     assert np.ptp(X[:, lay.index("phi")]) > 1.0
@@ -228,12 +234,12 @@ def _frequencies(model, eq=None):
     return np.sort([r.eigenvalue.imag for r in flexsim.modes(lin) if r.eigenvalue.imag > 0])
 
 
-def test_an_exact_beam_riding_on_an_exact_parent_is_one_beam(root):
+def test_an_exact_beam_riding_on_an_exact_parent_is_one_beam(root, beam):
     """The 16 m cantilever as an inner 8 m exact beam and an outer one on its tip (12 + 12 elements) against the
     single 24-element beam (the same elements): the tip under a dead force P L^2 / EI = 3 and the frequencies
     (in vacuum, undeformed and at that load) agree to 1e-7 relative: the child's root rides on the parent's
     exact section and its loads reach the parent's coordinates through its root resultant."""
-    one = _model(root, 24)
+    one = beam  # the 24-element cantilever
     two = flexsim.build_model(flexsim.load_aircraft(root / "tests" / "data" / "exact_split_cantilever.toml"), "qs")
     P = 3.0 * EI / L**2
     eq1, eq2 = _loaded(one, P, 6), _loaded(two, P, 6)
@@ -277,14 +283,14 @@ def test_a_modal_component_on_an_exact_beam_is_refused(root):
         flexsim.load_aircraft(root / "tests" / "data" / "exact_split_cantilever.toml", {"component.outer.beam": "modal"})
 
 
-def test_the_march_of_an_exact_model_solves_its_mass_matrix_exactly(root):
+def test_the_march_of_an_exact_model_solves_its_mass_matrix_exactly(free_beams):
     """The ETD march's right-hand side of a model with exact beams (ResidualRhs: the mass-matrix iteration about
     the start's E) equals the direct solve of E(x) x' = f(x) (the parametric right-hand side) to 1e-7 (the
     iteration stops at 1e-8 relative) at states far from the start (element rotations 0.3 rad, spinning), in
     any order of calls."""
     from flexsim.simulate.nonlinear import NonlinearSimulator, ParametricRhs, ResidualRhs
 
-    model = flexsim.build_model(flexsim.load_aircraft(root / "tests" / "data" / "exact_free.toml"), "qs")
+    model = free_beams
     lay = model.layout
     sim = NonlinearSimulator(model, np.array([0.0, 1.0, 0.0]), np.zeros(len(model.controls)), compiled=False)
     x0 = np.zeros(model.n_x)
