@@ -166,7 +166,7 @@ def test_linear_model_of_the_bent_wing_exports_and_reads_back(bent, tmp_path):
     assert lin.point.y[tip] == pytest.approx(3.836, abs=1e-3)  # the exact tip deflection at the operating point
 
 
-def test_scenario_time_run_of_the_clamped_bent_wing_records_its_exact_nodes(root, tmp_path):
+def test_scenario_time_run_of_the_clamped_bent_wing_records_its_exact_nodes(root, tmp_path, bent):
     """The time step end to end: the clamped wing (8 elements) at 25 m/s, 3 deg, 20 km bends up by 5.2 m
     (a third of its span, 1 m inboard); both the nonlinear and the linear run's recordings hold
     beam_nodes(x) of their histories' states at every frame (50 frames per second, every other sample)."""
@@ -194,8 +194,7 @@ overrides = {"component.wing.n_elements" = 8}
     assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     runs = json.loads((tmp_path / "out" / "results.json").read_text())["time_runs"]
     assert [r["model"] for r in runs] == ["nonlinear", "linear"] and all(r["complete"] for r in runs)
-    spec = flexsim.load_aircraft(root / "aircraft" / "hale_wing.toml", {"component.wing.n_elements": 8})
-    beam_nodes = flexsim.build_model(spec, "qs").functions.beam_nodes()
+    beam_nodes = bent[0].functions.beam_nodes()  # the same wing: hale_wing.toml with 8 elements
     for run in runs:
         x = np.load(tmp_path / "out" / run["npz"])["x"]
         tables = _entities(tmp_path / "out" / run["rrd"])

@@ -82,12 +82,13 @@ def test_pk_frequency_equals_vg_frequency_at_zero_damping(section):
 def goland(root):
     spec = load_aircraft(root / "aircraft" / "goland_wing.toml")
     speeds = np.linspace(10.0, 300.0, 60)
-    qs = build_model(spec, "qs")
+    qs, jones = build_model(spec, "qs"), build_model(spec, "jones")
     return {
         "spec": spec,
+        "models": {"qs": qs, "jones": jones},
         "pk": run_pk(qs, "CW:wing", speeds),
         "vg": run_vg(qs, "CW:wing", 100.0, np.geomspace(0.02, 3.0, 200)),
-        "jones": run_p(build_model(spec, "jones"), "CW:wing", speeds),
+        "jones": run_p(jones, "CW:wing", speeds),
         "peters": run_p(build_model(spec, "peters"), "CW:wing", speeds),
     }
 
@@ -121,19 +122,19 @@ def test_goland_divergence_consistent_across_methods(goland):
 
 
 def test_no_crossing_is_reported_as_none(goland):
-    spec = goland["spec"]
-    res = run_p(build_model(spec, "jones"), "CW:wing", np.linspace(10.0, 100.0, 10))
+    res = run_p(goland["models"]["jones"], "CW:wing", np.linspace(10.0, 100.0, 10))
     assert res.flutter is None and res.divergence is None
 
 
-def test_goland_flutter_converges_with_shape_functions(root):
-    """p-k flutter speed vs number of bending x torsion eigenfunctions (table in README)."""
+def test_goland_flutter_converges_with_shape_functions(root, goland):
+    """p-k flutter speed vs number of bending x torsion eigenfunctions (table in README; 4 x 4 is the file's)."""
     speeds = np.linspace(100.0, 160.0, 13)
     out = {}
     for n in (1, 2, 3, 4, 6):
         spec = load_aircraft(root / "aircraft" / "goland_wing.toml",
                              {"component.wing.n_flap": n, "component.wing.n_torsion": n})
-        out[n] = run_pk(build_model(spec, "qs"), "CW:wing", speeds).flutter.speed
+        model = goland["models"]["qs"] if n == 4 else build_model(spec, "qs")
+        out[n] = run_pk(model, "CW:wing", speeds).flutter.speed
     diffs = [abs(out[n] - out[6]) for n in (2, 3, 4)]
     assert diffs[0] < 2e-3 * out[6] and diffs[1] < 1e-4 * out[6] and diffs[2] < 2e-5 * out[6]
     assert out[6] == pytest.approx(136.98, rel=5e-3)
