@@ -96,7 +96,9 @@ def main(argv: list[str] | None = None) -> int:
     # one BLAS thread (small dense matrices: threads only contend); set before numpy is first imported
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
-    from . import interrupts
+    from . import allocator, interrupts
+
+    allocator.keep_freed_memory()  # freed pages kept for reuse, not returned and faulted in again (allocator.py)
 
     started = time.time()
     main_thread = threading.current_thread() is threading.main_thread()

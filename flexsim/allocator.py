@@ -1,0 +1,33 @@
+"""The C allocator's policy for a flexsim process (glibc on Linux; elsewhere nothing is done).
+
+glibc's malloc gives the top of its heap back to the system whenever more than M_TRIM_THRESHOLD (128 kB, raised
+only as mmapped blocks are freed) lies free there; flexsim's analyses allocate and free arrays of a few MB at a
+high rate (the exact beam's block jacobian, the p-k pencils), so the same pages are returned and faulted in again:
+the exact Goland p-k process spent 2.3-2.6 s of system time in page faults (783k minor faults) against 0.4 s before
+those analyses (measured with /usr/bin/time; with the trim threshold raised: 56k faults, 0.25 s, and 3.7 s less CPU
+in all). Raising the trim threshold and padding the heap's growth keeps the freed pages for reuse; the peak
+resident memory is unchanged (242 against 237 MB there), the memory is kept until the process ends.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import sys
+
+M_TRIM_THRESHOLD, M_TOP_PAD = -1, -2  # glibc malloc.h
+TRIM_THRESHOLD = 1 << 30  # bytes free at the heap's top before they are given back
+TOP_PAD = 64 << 20  # bytes added to each growth of the heap
+
+
+def keep_freed_memory() -> bool:
+    """Set the policy above; True if the C library took it (glibc), False where there is no mallopt."""
+    if not sys.platform.startswith("linux"):
+        return False
+    try:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6")
+        mallopt = libc.mallopt
+    except (OSError, AttributeError):  # not glibc (musl has no mallopt)
+        return False
+    mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
+    return bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD)) and bool(mallopt(M_TOP_PAD, TOP_PAD))
