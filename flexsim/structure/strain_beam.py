@@ -59,7 +59,7 @@ import casadi as ca
 import numpy as np
 
 from ..spec.schema import MAX_ELEMENT_ROTATION  # 0.75 rad: the series below are exact to 1e-12 up to this
-from .sections import component_frame, interpolate_stations
+from .sections import component_frame, interpolate_stations, skews
 
 _TERMS = 7
 MOTIONS = ("flap", "chord", "torsion", "axial")  # coordinate groups, in the modal beam's order; axial: EA given
@@ -534,9 +534,7 @@ def _element_numbers(t: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     many (..., 3): (..., 3, 3) and (..., 3)."""
     t = np.asarray(t, float)
     t2 = np.einsum("...i,...i->...", t, t)
-    z = np.zeros_like(t2)
-    S = np.stack([np.stack([z, -t[..., 2], t[..., 1]], -1), np.stack([t[..., 2], z, -t[..., 0]], -1),
-                  np.stack([-t[..., 1], t[..., 0], z], -1)], -2)
+    S = skews(t)
     S2 = S @ S
     c1, c2, c3 = (np.asarray(_series(t2, k))[..., None] for k in (1, 2, 3))
     E = np.eye(3) + c1[..., None] * S + c2[..., None] * S2
@@ -552,8 +550,7 @@ def _element_jacobians(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarra
     t = np.asarray(t, float)
     x = np.einsum("...i,...i->...", t, t)
     z = np.zeros_like(x)
-    S = np.stack([np.stack([z, -t[..., 2], t[..., 1]], -1), np.stack([t[..., 2], z, -t[..., 0]], -1),
-                  np.stack([-t[..., 1], t[..., 0], z], -1)], -2)
+    S = skews(t)
     S2 = S @ S
     c = [np.asarray(_series(x, k))[..., None] for k in (1, 2, 3)]
     c_1 = [np.asarray(_series_derivative(x, k, 1))[..., None] for k in (1, 2, 3)]
