@@ -76,8 +76,9 @@ WHY_QS = ("the flutter is the single-mode first wing torsion (circulatory-only Q
           "damping about an elastic axis aft of the quarter chord; it overcomes the structural damping, 0.5 % x "
           "omega_torsion / omega_bending = 4.6 % in this mode, at a speed that grows roughly as 1/(rho fc)), the "
           "same wing mode in UA, RA and CW; its speed is proportional to that damping (test below), so the CW "
-          "speed is set by the wing's omega_t / omega_1, which Tuzcu does not publish (about 6.5 would give his "
-          "174.4 m/s), and no damping or frequency parts his RA from his CW")
+          "speed is set by the wing's omega_t / omega_1, which Tuzcu does not publish (about 4.4 gives his "
+          "174.4 m/s along his correction curve, and then his speeds at 1524-4572 m within 3 %: "
+          "test_cantilever_wing_flutter_speed_against_mach), and no damping or frequency parts his RA from his CW")
 WHY_US = ("flexsim finds no US flutter at any fc of 1.3-1.9 up to 310 m/s: Jones' lag of the circulatory lift "
           "(|C(k)| ~ 0.55 at k ~ 1) halves the negative QS pitch damping and its phase lag adds positive damping")
 WHY_4572 = ("flexsim finds no QS flutter at 4572 m: the potential flutter point at fc = 1.9 is 308 m/s, beyond the "
@@ -409,9 +410,10 @@ def test_cantilever_wing_flutter_speed_is_set_by_its_torsion_damping(root):
     meets the structural damping, zeta omega_t / omega_1 = 4.6 % here (Tuzcu's damping proportional to stiffness
     at the component's lowest frequency): the speed is proportional to the torsion mode's structural damping
     (onset U ~ zeta_t omega_F). Halving the wing's damping ratio halves V_F / omega_F within 10 % and the mode
-    stays the first torsion. So Tuzcu's CW 174.4 m/s needs only a torsion mode damped about 0.7 x as much (a
-    ratio omega_t / omega_1 near 6.5 in his unpublished wing against this one's 9.2), while no damping can part
-    RA from CW: flexsim's RA wing is the same uncoupled mode (RA = CW to 1e-6)."""
+    stays the first torsion. So Tuzcu's CW 174.4 m/s needs only a torsion mode damped 0.48 x as much along his
+    correction curve (fc falls with the speed; at a fixed fc 0.69 x would do): a ratio omega_t / omega_1 near 4.4
+    in his unpublished wing against this one's 9.2 (the damping ratio 0.00241 of the tests below), while no damping
+    can part RA from CW: flexsim's RA wing is the same uncoupled mode (RA = CW to 1e-6)."""
     out = {}
     for zeta in (0.005, 0.0025):
         spec = load_aircraft(root / "aircraft" / "tuzcu_business_jet.toml",
@@ -423,3 +425,59 @@ def test_cantilever_wing_flutter_speed_is_set_by_its_torsion_damping(root):
     assert all(f is not None and f.mode.name == "wing_right torsion 1" for f in out.values()), out
     ratio = (out[0.0025].speed / out[0.0025].frequency) / (out[0.005].speed / out[0.005].frequency)
     assert ratio == pytest.approx(0.5, rel=0.10)
+
+
+# ------------------------------------------------------------------ his flutter speed against Mach (compressibility)
+
+ZETA_CW_SET = 0.00241  # CALIBRATED (here only): the wing's damping ratio giving his sea-level CW QS speed 174.38 m/s
+CW_QS = {h: TABLE_1[("CW wing", "QS", h)] for h in ALTITUDES}
+
+
+@pytest.fixture(scope="module")
+def cw_level_set(root):
+    """flexsim's cantilever wing (QS, circulatory only) with its torsion damping set so that its sea-level flutter
+    speed is Tuzcu's (the wing's damping ratio 0.00241 for the paper's 0.005: the one number set, by
+    examples/tuzcu_compressibility_causes.py's secant); the wing clamped at its unloaded equilibrium without
+    gravity (the trim's static load does not enter this mode: candidate 1 of that script, fc on cm0 and cm_delta,
+    moves the CW speed by 0.01 %). flutter(h, fc): the first flutter at altitude h with fc = fc(V / a(h)) of the
+    aircraft file (None) or a fixed fc."""
+    spec = load_aircraft(root / "aircraft" / "tuzcu_business_jet.toml",
+                         {"component.wing_right.damping_ratio": ZETA_CW_SET})
+    model = build_model(spec, "qs", apparent_mass=False)
+
+    def flutter(h, fc=None):
+        a, rho = float(atmosphere.speed_of_sound(h)), float(atmosphere.density(h))
+        fam = linear_family(model, lambda V: clamped_equilibrium(model, Condition(
+            V, rho, spec.compressibility.factor(V / a) if fc is None else fc, g=0.0)), "CW:wing_right")
+        guess = CW_QS[h][0] if fc is None else 201.4 * 1.225 / rho  # rho V const without compressibility
+        return p_method(fam, guess * np.array([0.92, 1.0, 1.08])).flutter
+    return flutter
+
+
+def test_cantilever_wing_flutter_speed_against_mach(cw_level_set):
+    """Tuzcu's flutter speed against Mach number (README, the Tuzcu effect table): his four CW QS speeds, M 0.51
+    at sea level to 0.68 at 4572 m, each where his potential flutter curve meets his correction curve. What
+    changes between them is only the density and fc(M): the compressibility candidates act here, the torsion's
+    damping level does not (it is set once, at sea level). With fc on the lift only (Prandtl-Glauert at his Mach
+    numbers, as the aircraft file) flexsim's wing torsion meets his speeds at 1524, 3048 and 4572 m (measured
+    +0.5, +0.7, +2.7 %; the shipped jet has no QS flutter at 4572 m) and his frequencies within 5 % (+4.0 to
+    +4.1 %, the GJ calibrated at the shipped 253.5 m/s). fc on cm0 and cm_delta too (candidate 1) moves nothing
+    here, and Possio's lift (candidate 2) equals 2 pi fc at k -> 0: neither can part this from his numbers."""
+    got = {h: cw_level_set(h) for h in ALTITUDES}
+    assert all(f is not None and f.mode.name == "wing_right torsion 1" for f in got.values()), got
+    assert got[0.0].speed == pytest.approx(CW_QS[0.0][0], rel=2e-3)  # the level set (calibrated)
+    for h in ALTITUDES[1:]:
+        assert got[h].speed == pytest.approx(CW_QS[h][0], rel=SPEED_TOL), h
+    for h in ALTITUDES:
+        assert got[h].frequency == pytest.approx(CW_QS[h][1], rel=FREQ_TOL), h
+
+
+def test_his_flutter_speed_against_mach_needs_the_compressibility(cw_level_set):
+    """The control that gives the test above its power: without compressibility (fc = 1 at every speed) the same
+    wing's speeds rise with altitude as 1 / rho, and their ratios to the sea-level speed miss Tuzcu's by more
+    than the tolerance at 3048 and 4572 m (measured +11.5 %, +21.4 %; +5.2 % at 1524 m)."""
+    got = [cw_level_set(h, fc=1.0) for h in ALTITUDES]
+    assert None not in got
+    for i in (2, 3):
+        ratio, paper = got[i].speed / got[0].speed, CW_QS[ALTITUDES[i]][0] / CW_QS[0.0][0]
+        assert ratio / paper - 1 > SPEED_TOL, (ALTITUDES[i], ratio, paper)
