@@ -129,9 +129,9 @@ def guess_at(fc: float, h: float) -> float:
 def intersection(vpot: np.ndarray, h: float, comp) -> float | None:
     """The potential curve (V fc interpolated cubically over FC_GRID) met with the correction curve at h."""
     ok = np.isfinite(vpot)
-    if ok.sum() < 4:
+    if ok.sum() < 3:
         return None
-    spline = CubicSpline(FC_GRID[ok], vpot[ok] * FC_GRID[ok])
+    spline = CubicSpline(FC_GRID[ok], vpot[ok] * FC_GRID[ok])  # three points: the parabola through them
     fc_of_V = correction_curve(comp, h)
 
     def d(fc):
@@ -166,6 +166,8 @@ def candidate_1() -> None:
     print("  elevator at 250 m/s, sea level, fc 1.5: shipped %.3f deg, cm x fc %.3f deg"
           % (elev[("shipped", 1.5)], elev[("cm x fc", 1.5)]))
     print("  %-8s %-3s %10s %10s %10s %10s" % ("row", "", *(f"{h:g} m" for h in ALTITUDES)))
+    for key, v in pots.items():
+        print("  potential flutter speeds %-8s %s %6g m: %s" % (key[0], key[1], key[2], np.round(v, 3)))
     got = {}
     for row in ("shipped", "cm x fc"):
         for c in CASES:
