@@ -20,10 +20,11 @@ curve at fixed fc against the correction curve fc(V / a(h))). Candidates:
    steady 2 pi / beta, so this candidate cannot touch the QS results at all; the table gives, at the flutter
    points' Mach number and reduced frequency, the lift per radian of pitch about the elastic axis (37 % chord) of
    the paper's strip, fc 2 pi C(k) (1 + 2 i k (0.75 - 0.37)) (circulatory only; with Theodorsen's apparent mass
-   beside it), against flexsim's doublet lattice on the mid-span strip of an aspect ratio 100 wing (within 1.2-3.7 % of Possio's values at M 0.5 and
-   0.8: tests/test_compressible_unsteady.py; the lattice's is the whole lift, circulatory and not).
+   beside it), against flexsim's doublet lattice on the mid-span strip of an aspect ratio 100 wing (within
+   1.2-3.7 % of Possio's values at M 0.5 and 0.8: tests/test_compressible_unsteady.py; the lattice's is the whole
+   lift, circulatory and not).
 
-Then the one candidate test the paper allows, its own flutter speed against Mach: his four CW QS speeds (M 0.51 at
+Then the test the paper allows, its own flutter speed against Mach: his four CW QS speeds (M 0.51 at
 sea level to 0.68 at 4572 m) with flexsim's CW whose torsion damping is set so that the sea-level speed is his
 174.38 m/s (the wing's damping ratio 0.00241 for 0.005: CALIBRATED, one number; Tuzcu publishes zeta = 0.5 % but
 not his wing's omega_t / omega_1, which sets the torsion's share): PG on the lift (the paper's fc), and for
@@ -38,7 +39,6 @@ from pathlib import Path
 
 import numpy as np
 from scipy.interpolate import CubicSpline
-from scipy.optimize import brentq
 
 from flexsim import atmosphere
 from flexsim.aero.lift_deficiency import theodorsen
@@ -50,7 +50,7 @@ from flexsim.model.linearize import linear_family
 from flexsim.spec import load_aircraft
 from flexsim.spec.load import read_toml
 from flexsim.spec.types import Component, PanelLayout, Station
-from flexsim.stability.correction import correction_curve
+from flexsim.stability.correction import correction_curve, intersect
 from flexsim.stability.flutter import p_method
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -127,24 +127,18 @@ def guess_at(fc: float, h: float) -> float:
 
 
 def intersection(vpot: np.ndarray, h: float, comp) -> float | None:
-    """The potential curve (V fc interpolated cubically over FC_GRID) met with the correction curve at h."""
+    """The potential curve (V fc interpolated cubically over the finite points of FC_GRID) met with the correction
+    curve at h (flexsim/stability/correction.py's ``intersect``, with a potential point past the table's end)."""
     ok = np.isfinite(vpot)
     if ok.sum() < 3:
         return None
     spline = CubicSpline(FC_GRID[ok], vpot[ok] * FC_GRID[ok])  # three points: the parabola through them
-    fc_of_V = correction_curve(comp, h)
+    lo, hi = FC_GRID[ok][0], FC_GRID[ok][-1]
 
-    def d(fc):
-        V = spline(fc) / fc
-        f = fc_of_V(V)
-        return fc - f if np.isfinite(f) else np.nan
+    def exact(fc):
+        return float(spline(fc) / fc) if lo <= fc <= hi else None
 
-    vals = np.array([d(f) for f in FC_GRID[ok]])
-    for i in range(vals.size - 1):
-        if np.isfinite(vals[i]) and np.isfinite(vals[i + 1]) and vals[i] * vals[i + 1] < 0:
-            fc = brentq(d, FC_GRID[ok][i], FC_GRID[ok][i + 1], xtol=1e-10)
-            return float(spline(fc) / fc)
-    return None
+    return intersect(FC_GRID, vpot, correction_curve(comp, h), exact, xtol=1e-10).speed
 
 
 def candidate_1() -> None:
