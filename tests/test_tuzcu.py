@@ -78,7 +78,9 @@ WHY_QS = ("the flutter is the single-mode first wing torsion (circulatory-only Q
           "same wing mode in UA, RA and CW; its speed is proportional to that damping (test below), so the CW "
           "speed is set by the wing's omega_t / omega_1, which Tuzcu does not publish (about 4.4 gives his "
           "174.4 m/s along his correction curve, and then his speeds at 1524-4572 m within 3 %: "
-          "test_cantilever_wing_flutter_speed_against_mach), and no damping or frequency parts his RA from his CW")
+          "test_cantilever_wing_flutter_speed_against_mach), and no damping or frequency parts his RA from his CW; "
+          "not the compressibility: fc on cm0 and cm_delta too moves CW and RA by -0.003 %, Possio's lift has "
+          "the same k -> 0 limit (examples/tuzcu_compressibility_causes.py)")
 WHY_US = ("flexsim finds no US flutter at any fc of 1.3-1.9 up to 310 m/s: Jones' lag of the circulatory lift "
           "(|C(k)| ~ 0.55 at k ~ 1) halves the negative QS pitch damping and its phase lag adds positive damping")
 WHY_4572 = ("flexsim finds no QS flutter at 4572 m: the potential flutter point at fc = 1.9 is 308 m/s, beyond the "
@@ -279,7 +281,10 @@ def test_ua_above_ra_above_cw(res, aero, h):
 @pytest.mark.xfail(strict=True, reason="flexsim's RA equals CW to 1e-6 (QS, 253.55 m/s): the wing halves are "
                    "rooted at the clamp O_f, and strip theory has no interference; the paper does not place O_f "
                    "relative to the wing root, and with the roots 1.5 m behind it on the flexible aft fuselage RA "
-                   "moves by 0.05 % only, for this torsional flutter the fuselage is too stiff to matter")
+                   "moves by 0.05 % only, for this torsional flutter the fuselage is too stiff to matter; his RA is "
+                   "another mode: his RA QS rows' rho V fc falls 18 % from 0 to 4572 m against his CW's 6 % (a "
+                   "wing torsion holds it), and flexsim's RA with its sea-level speed set to his rises +6.3 % above "
+                   "his at 4572 m (examples/tuzcu_compressibility_causes.py)")
 def test_restrained_aircraft_well_above_cantilever_wing(res):
     """Table 1 at sea level: RA flutters 31 % (QS) and 20 % (US) above CW."""
     for aero, ratio in (("QS", 228.98 / 174.38), ("US", 210.0 / 174.30)):
