@@ -217,6 +217,8 @@ def set_level(view: str, target: float, zeta0: float, components: tuple[str, ...
         return f.speed, jet
 
     z0, (v0, jet) = zeta0, speed(zeta0)
+    if abs(v0 / target - 1) < 5e-4:
+        return z0, jet
     z1 = z0 * target / v0
     for _ in range(6):
         v1, jet = speed(z1)
@@ -246,7 +248,7 @@ def against_mach(comp) -> None:
             f = first_flutter(jet, "CW:wing_right", h, fc, g, clamped=True)
             got.append(f)
         v0 = got[0].speed
-        print(f"  CW QS, wing damping ratio {zeta:.5f}, {tag}: "
+        print(f"  CW QS, wing damping ratio {zeta:.6g}, {tag}: "
               + ", ".join(f"{f.speed:.2f} ({f.frequency:.1f} rad/s)" for f in got))
         print("      V(h)/V(0) " + ", ".join(f"{f.speed / v0:.4f}" for f in got) + "  Tuzcu "
               + ", ".join(f"{p / TABLE_1[('CW', 'QS')][0]:.4f}" for p in TABLE_1[("CW", "QS")]))
@@ -256,7 +258,7 @@ def against_mach(comp) -> None:
           f"{'none' if f is None else f'{f.speed:.2f} m/s'} (Tuzcu 174.30)")
     zeta_ra, jet_ra = set_level("RA", TABLE_1[("RA", "QS")][0], 0.0041, ("wing_right", "wing_left"))
     got = [first_flutter(jet_ra, "RA", h, None, p) for h, p in zip(ALTITUDES, TABLE_1[("RA", "QS")])]
-    print(f"  RA QS, both wings' damping ratio {zeta_ra:.5f}: "
+    print(f"  RA QS, both wings' damping ratio {zeta_ra:.6g}: "
           + ", ".join("none" if f is None else f"{f.speed:.2f} ({100 * (f.speed / p - 1):+.1f} %)"
                       for f, p in zip(got, TABLE_1[("RA", "QS")])))
 
