@@ -210,19 +210,19 @@ def candidate_2(comp) -> None:
 
 def set_level(view: str, target: float, zeta0: float, components: tuple[str, ...]) -> tuple[float, Jet]:
     """The damping ratio of ``components`` for which ``view``'s QS flutter speed at sea level (fc of the file)
-    is ``target`` (secant), and its jet."""
+    is ``target`` within 0.1 % (secant), and its jet."""
     def speed(z):
         jet = Jet(spec_with(overrides={f"component.{c}.damping_ratio": z for c in components}))
         f = first_flutter(jet, view, 0.0, None, target, clamped=view.startswith("CW"))
         return f.speed, jet
 
     z0, (v0, jet) = zeta0, speed(zeta0)
-    if abs(v0 / target - 1) < 5e-4:
+    if abs(v0 / target - 1) < 1e-3:
         return z0, jet
     z1 = z0 * target / v0
     for _ in range(6):
         v1, jet = speed(z1)
-        if abs(v1 / target - 1) < 5e-4:
+        if abs(v1 / target - 1) < 1e-3:
             return z1, jet
         z0, v0, z1 = z1, v1, z1 + (target - v1) * (z1 - z0) / (v1 - v0)
     return z1, jet
