@@ -32,7 +32,7 @@ contrast fc = 1 (no compressibility). The RA row sets both wings' damping so tha
 228.98 m/s. Tuzcu's own rows are also reduced to rho V fc_PG(M), which a single-mode torsion flutter of constant
 structural damping holds constant (its QS aerodynamic damping grows as rho V fc).
 
-    nice -n 5 python examples/tuzcu_compressibility_causes.py [mach] [2] [1]   # the parts (all by default)
+    nice -n 5 python examples/tuzcu_compressibility_causes.py [mach] [2] [1]   # the parts (all by default): 31 s, 5 s, 95 s of CPU
 """
 
 from pathlib import Path
