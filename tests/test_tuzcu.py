@@ -442,10 +442,10 @@ CW_QS = {h: TABLE_1[("CW wing", "QS", h)] for h in ALTITUDES}
 def cw_level_set(root):
     """flexsim's cantilever wing (QS, circulatory only) with its torsion damping set so that its sea-level flutter
     speed is Tuzcu's (the wing's damping ratio 0.00241 for the paper's 0.005: the one number set, by
-    examples/tuzcu_compressibility_causes.py's secant); the wing clamped at its unloaded equilibrium without
-    gravity (the trim's static load does not enter this mode: candidate 1 of that script, fc on cm0 and cm_delta,
-    moves the CW speed by 0.01 %). flutter(h, fc): the first flutter at altitude h with fc = fc(V / a(h)) of the
-    aircraft file (None) or a fixed fc."""
+    examples/tuzcu_compressibility_causes.py's secant); the wing clamped at its static equilibrium at zero angle
+    of attack without gravity, not on the scenario's rigid trim (cheaper; the static load barely enters this
+    mode: the two give the potential flutter speed at fc 1.5 within 0.01 %). flutter(h, fc): the first flutter at
+    altitude h with fc = fc(V / a(h)) of the aircraft file (None) or a fixed fc."""
     spec = load_aircraft(root / "aircraft" / "tuzcu_business_jet.toml",
                          {"component.wing_right.damping_ratio": ZETA_CW_SET})
     model = build_model(spec, "qs", apparent_mass=False)
