@@ -52,6 +52,7 @@ from .kinematics import euler_rates
 from .options import AeroOptions, lag_name
 from .parts import registry
 from .parts.base import AERODYNAMIC, EXTERNAL, GRAVITY, INERTIA, AeroPart, Assembly
+from .placement import Placed, PlacedMass, Placement
 from .symbols import ChainBlocks, ModelSymbols, OpenInput
 
 PARAMS = ("rho", "fc", "g", "load_scale")
@@ -86,6 +87,10 @@ class Model:
     outputs: list[Output] = field(default_factory=list)  # what each output is (same order as output_names)
     wind_points: np.ndarray = field(default_factory=lambda: np.zeros((0, 3)))  # undeformed, body axes
     description: ModelDescription | None = None
+    # the points whose place is a parameter (placement.py; None: every place a number) and their values for
+    # ``spec``, the last entries of p (``parameters``); models of one placement share their symbols and functions
+    placement: Placement | None = None
+    placement_values: np.ndarray = field(default_factory=lambda: np.zeros(0))
     _range_checks: list | None = field(default=None, init=False, repr=False)
 
     def range_checks(self) -> list:
@@ -115,8 +120,9 @@ class Model:
 
     @property
     def n_p(self) -> int:
-        """The size of its parameter vector p: rho, fc, g, load_scale, then its aerodynamic parts' own."""
-        return len(PARAMS) + sum(part.n_parameters for part in self.aero_parts)
+        """The size of its parameter vector p: rho, fc, g, load_scale, then its aerodynamic parts' own, then its
+        placement's."""
+        return len(PARAMS) + sum(part.n_parameters for part in self.aero_parts) + self.placement_values.size
 
     def mach(self, speed: float, altitude: float) -> float:
         """The Mach number its panel methods take at true airspeed ``speed`` and ``altitude`` (standard
@@ -137,11 +143,11 @@ class Model:
         base = model_parameters(p)
         own = [part for part in self.aero_parts if part.n_parameters]
         if not own:
-            return base
+            return np.concatenate([base, self.placement_values]) if self.placement_values.size else base
         if speed is None:
             raise ValueError("the parameters of a model with panel aerodynamics need the airspeed")
         mach = self.mach(speed, altitude)
-        return np.concatenate([base, *[part.parameters(mach) for part in own]])
+        return np.concatenate([base, *[part.parameters(mach) for part in own], self.placement_values])
 
     @property
     def apparent_mass(self) -> bool:
@@ -182,9 +188,22 @@ def _dm(a) -> ca.DM:
     return ca.sparsify(ca.DM(np.asarray(a, dtype=float)))
 
 
-def kinetic_energy(ms: MassSet, V, w, q, qd):
+def kinetic_energy(ms: MassSet, V, w, q, qd, placed: tuple[PlacedMass, ...] = ()):
     """T = 1/2 sum m |V + omega x (a + B q) + B qd|^2 + 1/2 sum (omega + R qd)^T J (omega + R qd), from
-    the integrals of the mass set; also returns the first moment sum m r."""
+    the integrals of the mass set, plus the same sum over the mass points ``placed`` by parameters (placement.py);
+    also returns the first moment sum m r."""
+    T, r_m = _fixed_energy(ms, V, w, q, qd)
+    for pt in placed:  # one point's terms (their sum over the fixed points are the integrals below)
+        n = q.numel()
+        r = pt.a + ca.mtimes(pt.B, q) if n else pt.a
+        v = V + ca.cross(w, r) + (ca.mtimes(pt.B, qd) if n else 0)
+        om = w + ca.mtimes(pt.R, qd) if n else w
+        T += 0.5 * pt.m * ca.dot(v, v) + 0.5 * ca.bilin(_dm(pt.J), om, om)
+        r_m += pt.m * r
+    return T, r_m
+
+
+def _fixed_energy(ms: MassSet, V, w, q, qd):
     m, a, B, R, J = ms.m, ms.a, ms.B, ms.R, ms.J
     n = B.shape[2]
     if not m.size:  # every mass on exact beams (points.py)
@@ -222,14 +241,17 @@ def control_names(spec: AircraftSpec) -> list[str]:
 
 def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparent_mass: bool = True,
                 theory: str = "strip", cache: FunctionCache | None = None, *, unsteady: str = "jones",
-                fit=None) -> Model:
+                fit=None, placement: Placement | None = None) -> Model:
     """Build the model of ``spec`` from its parts: the structure parts of its components, the aerodynamic part
     ``theory`` (strips) and the force parts that apply; its functions are kept by ``cache`` (a run context; None: a
     cache of its own). ``aero`` as a scenario step's: "QS" (quasi-steady) or "US" (unsteady: the finite-state lag
     model ``unsteady``, "jones" or "peters" with ``n_peters`` states); a lag model's name ('qs', 'jones',
     'peters', the spelling before issue 24) is read too. ``fit``: the doublet lattice's pressures fitted about an
-    equilibrium (linear/panel_fit.py PanelFit: a time run's model, parts/fitted_lattice.py)."""
+    equilibrium (linear/panel_fit.py PanelFit: a time run's model, parts/fitted_lattice.py). ``placement``: the
+    points whose place is a parameter (placement.py; ``placed_model`` gives the model of one aircraft from it)."""
     options = AeroOptions(lag_name(aero, unsteady), n_peters, apparent_mass, theory, fit)
+    if placement is not None and not (placement and placement.placeable(spec)):
+        raise ValueError(f"{placement} cannot place the points of {spec.name!r} by parameters (placement.py)")
     st = build_aircraft_structure(spec)
     aero_parts = registry.aero_parts(spec, st, options)
     layout = build_layout([(cs.component.name, cs.dofs) for cs in st.components],
@@ -244,6 +266,8 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     for part in aero_parts:
         p_offsets[part.key] = k_p
         k_p += part.n_parameters
+    k_placed = k_p  # the placement's parameters follow the parts' own
+    k_p += placement.size(st) if placement is not None else 0
 
     x = ca.SX.sym("x", layout.n)
     xdot = ca.SX.sym("xdot", layout.n)
@@ -262,11 +286,14 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     pm = PointMap(st, q, qd, Cuts() if own else None)  # exact beams: their recursions cut at the nodes (cuts.py)
     ms_all = mass_set(st)
     ms = _linear_part(ms_all, own)
-    T_modal, first_moment = kinetic_energy(ms, V, w, q, qd)
+    placed = Placed()
+    if placement is not None:  # the placed points: out of the integrals, their own terms from p (placement.py)
+        ms, placed = placement.fixed(ms), placement.expand(st, p[k_placed:], q)
+    T_modal, first_moment = kinetic_energy(ms, V, w, q, qd, placed.masses)
     T = T_modal + sum((st.components[ci].part.kinetic_energy(pm, st.components[ci].component.name, V, w)
                        for ci in own), 0)
     a = Assembly(spec, st, layout, controls, x, xdot, u, wind, p, pm, ms, first_moment, n_points,
-                 wind_offsets=offsets, parameter_offsets=p_offsets)
+                 wind_offsets=offsets, parameter_offsets=p_offsets, placed=placed)
     inertia = a.loads[INERTIA]  # gravity and d'Alembert loads of those parts' mass points
     for ci in own:
         cs = st.components[ci]
@@ -348,7 +375,22 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
         n_wind=3 * n_points, symbols=sym, cache=cache if cache is not None else FunctionCache(),
         output_names=[o.name for o in outputs], outputs=outputs,
         wind_points=np.concatenate([part.wind_points for part in aero_parts] or [np.zeros((0, 3))]),
+        placement=placement, placement_values=placement.values(st) if placement is not None else np.zeros(0),
     )
+    model.description = describe(model)
+    return model
+
+
+def placed_model(family: Model, spec: AircraftSpec) -> Model:
+    """The model of ``spec`` from ``family``, a model built with a placement (build_model's ``placement``) for an
+    aircraft that differs from ``spec`` only in the places of that placement's points (Placement.key): its
+    symbols, functions, layout and aerodynamic parts are the family's; its structure, description and placement
+    values (the last entries of p) are ``spec``'s."""
+    placement = family.placement
+    if placement is None or placement.key(spec) != placement.key(family.spec):
+        raise ValueError(f"{spec.name!r} differs from the placed model's aircraft beyond the places of {placement}")
+    st = build_aircraft_structure(spec)
+    model = replace(family, spec=spec, structure=st, placement_values=placement.values(st), description=None)
     model.description = describe(model)
     return model
 
@@ -398,9 +440,11 @@ def _outputs(a: Assembly, load_sets, total_mass: float):
         r0 = pm.at(c.name, 0.0).r if n else _dm(cs.root)
         pick = np.flatnonzero(np.isin(ms.owner, list(sub)))
         part = MassSet(*(getattr(ms, f)[pick] for f in MassSet.__dataclass_fields__))
-        Ts, first = kinetic_energy(part, V, w, q, qd)
+        placed = tuple(pt for pt in a.placed.masses if pt.owner in sub)  # placement.py
+        Ts, first = kinetic_energy(part, V, w, q, qd, placed)
         P, H = ca.gradient(Ts, V), ca.gradient(Ts, w)
-        F = float(part.m.sum()) * g_b - (ca.jtimes(P, x, xdot) + ca.cross(w, P))
+        mass = float(part.m.sum()) + sum(pt.m for pt in placed) if placed else float(part.m.sum())
+        F = mass * g_b - (ca.jtimes(P, x, xdot) + ca.cross(w, P))
         M = ca.cross(first, g_b) - (ca.jtimes(H, x, xdot) + ca.cross(w, H) + ca.cross(V, P))
         for ld in load_sets + [inertia]:  # inertia: the exact beams' gravity and d'Alembert loads
             for owner, f, rm in ld.items:

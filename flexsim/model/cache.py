@@ -12,22 +12,34 @@ from __future__ import annotations
 
 import casadi as ca
 
-from .functions import ModelFunctions
+from .functions import ModelFunctions, PlacedFunctions
 
 
 class FunctionCache:
-    """The built functions of models, by model (the module docstring)."""
+    """The built functions of models, by model (the module docstring); the models of one placement (placement.py:
+    equal symbols) share theirs."""
 
     def __init__(self):
         self._functions: dict = {}
+        self._placed: dict = {}
 
     def functions(self, model) -> ModelFunctions:
-        """The functions of ``model`` (kept alive with them, so that its id is not reused), made on first use."""
-        key = id(model)
+        """The functions of ``model`` (kept alive with them, so that its id is not reused), made on first use: by its
+        symbols, so that the models of one placement share them (a placed model's kinetic energy at its own
+        placement: functions.PlacedFunctions)."""
+        key = id(model.symbols)
         if key not in self._functions:
-            self._functions[key] = (model, ModelFunctions(model.symbols, model.layout, function_store(model),
-                                                          structure=model.structure))
-        return self._functions[key][1]
+            self._functions[key] = (model.symbols, ModelFunctions(model.symbols, model.layout, function_store(model),
+                                                                  structure=model.structure))
+        shared = self._functions[key][1]
+        if model.placement is None:
+            return shared
+        if id(model) not in self._placed:
+            import numpy as np
+
+            p = np.concatenate([np.zeros(model.n_p - model.placement_values.size), model.placement_values])
+            self._placed[id(model)] = (model, PlacedFunctions(shared, p))
+        return self._placed[id(model)][1]
 
 
 def function_store(model):

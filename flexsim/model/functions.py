@@ -133,6 +133,16 @@ class ModelFunctions:
             return ca.Function("kinetic", [s.x], [T, ca.hessian(T, s.velocities)[0]], ["x"], ["T", "M"])
         return self._get("kinetic", make)
 
+    def kinetic_parametric(self) -> ca.Function:
+        """(x, p) -> (T, M): the kinetic energy of a model whose mass points' places are parameters
+        (placement.py; PlacedFunctions gives each placed model its own ``kinetic``)."""
+        def make():
+            s = self._sym
+            T = s.kinetic_energy
+            return ca.Function("kinetic_parametric", [s.x, s.p], [T, ca.hessian(T, s.velocities)[0]], ["x", "p"],
+                               ["T", "M"])
+        return self._get("kinetic_parametric", make)
+
     # ------------------------------------------------------------------ loads and outputs
     def loads(self) -> ca.Function:
         """(xdot, x, u, w, p) -> [F_aero, M_aero, F_thrust, M_thrust, F_gravity, M_gravity] (18), body axes,
@@ -288,3 +298,35 @@ def explicit_rates(layout: StateLayout, r, xdot, free: np.ndarray | None = None,
         rhs = f[dyn] - ca.mtimes(E[dyn, other], out[other])
         out[dyn] = ca.solve(E[dyn, dyn], rhs)
     return out
+
+
+class PlacedFunctions:
+    """The functions of a model whose placement is a parameter (placement.py): those of its family (``shared``, built
+    once for every placed model of it: p carries the placement), except the kinetic energy, which is a function of x
+    alone, ``kinetic``, at the model's own placement (``p``: a parameter vector whose placement entries are the
+    model's; T reads no other entry)."""
+
+    def __init__(self, shared: ModelFunctions, p: np.ndarray):
+        self._shared, self._p = shared, np.asarray(p, float)
+        self._kinetic = None
+        self._dense_kinetic = None
+
+    def kinetic(self) -> ca.Function:
+        """x -> (T, M(q)) at this model's placement."""
+        if self._kinetic is None:
+            x = ca.SX.sym("x", self._shared.symbols().x.numel())
+            T, M = self._shared.kinetic_parametric()(x, ca.DM(self._p))
+            self._kinetic = ca.Function("kinetic", [x], [T, M], ["x"], ["T", "M"])
+        return self._kinetic
+
+    def dense(self, name: str):
+        if name != "kinetic":
+            return self._shared.dense(name)
+        if self._dense_kinetic is None:
+            from .evaluate import DenseFunction
+
+            self._dense_kinetic = DenseFunction(self.kinetic())
+        return self._dense_kinetic
+
+    def __getattr__(self, name: str):
+        return getattr(self._shared, name)

@@ -115,20 +115,24 @@ class MassSet:
     R: np.ndarray  # (P, 3, n_q)
     J: np.ndarray  # (P, 3, 3) rotary inertia about the point, body axes
     owner: np.ndarray  # (P,) index of the component carrying the point, -1 for the rigid body
+    lumped: np.ndarray  # (P,) the point's entry in spec.masses, -1 for distributed mass and the rigid body's own
+    rigid: np.ndarray  # (P,) bool: the rigid body's own mass ([rigid])
 
 
 def mass_set(st: AircraftStructure) -> MassSet:
     spec, n = st.spec, st.n_q
-    m, a, B, R, J, owner = [], [], [], [], [], []
-    rigid = [(spec.rigid.mass, spec.rigid.cg, spec.rigid.inertia)] if spec.rigid is not None else []
-    rigid += [(lm.mass, lm.offset, lm.inertia) for lm in spec.masses if lm.component is None]
-    for mass, cg, inertia in rigid:
+    m, a, B, R, J, owner, lumped, rigid = [], [], [], [], [], [], [], []
+    body = [(spec.rigid.mass, spec.rigid.cg, spec.rigid.inertia, -1)] if spec.rigid is not None else []
+    body += [(lm.mass, lm.offset, lm.inertia, k) for k, lm in enumerate(spec.masses) if lm.component is None]
+    for mass, cg, inertia, k in body:
         m.append(np.array([mass]))
         a.append(np.asarray(cg, float)[None])
         B.append(np.zeros((1, 3, n)))
         R.append(np.zeros((1, 3, n)))
         J.append(np.asarray(inertia, float)[None])
         owner.append(np.array([-1]))
+        lumped.append(np.array([k]))
+        rigid.append(np.array([k < 0]))
     for ci, cs in enumerate(st.components):
         mp = cs.mass_points
         delta = mp.rho0.copy()
@@ -142,4 +146,9 @@ def mass_set(st: AircraftStructure) -> MassSet:
         Jc = mp.J if frames is None else np.einsum("pij,pjk,plk->pil", frames, mp.J, frames)
         J.append(np.einsum("ij,pjk,lk->pil", cs.frame, Jc, cs.frame))
         owner.append(np.full(mp.m.size, ci))
-    return MassSet(*(np.concatenate(x) for x in (m, a, B, R, J, owner)))
+        tags = np.full(mp.m.size, -1)
+        if cs.lumped:
+            tags[mp.m.size - len(cs.lumped):] = cs.lumped
+        lumped.append(tags)
+        rigid.append(np.zeros(mp.m.size, bool))
+    return MassSet(*(np.concatenate(x) for x in (m, a, B, R, J, owner, lumped, rigid)))

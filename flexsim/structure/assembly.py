@@ -58,6 +58,7 @@ class ComponentStructure:
     M: np.ndarray  # clamped elastic mass matrix
     omega1: float  # lowest clamped natural frequency, rad/s (inf without mass coupling)
     motions: tuple[str, ...] = ()  # what each coordinate moves (structure/part.py MOTIONS)
+    lumped: tuple[int, ...] = ()  # the spec.masses entries on it: its last mass points, in this order
 
     @property
     def n(self) -> int:
@@ -69,8 +70,13 @@ class ComponentStructure:
         return part_of(self.component)
 
 
+def lumped_on(c: Component, spec: AircraftSpec) -> tuple[int, ...]:
+    """The indices in spec.masses of the lumped masses on component c."""
+    return tuple(k for k, lm in enumerate(spec.masses) if lm.component == c.name)
+
+
 def _lumped_masses(c: Component, frame: np.ndarray, spec: AircraftSpec) -> MassPoints | None:
-    items = [lm for lm in spec.masses if lm.component == c.name]
+    items = [spec.masses[k] for k in lumped_on(c, spec)]
     if not items:
         return None
     s = np.array([lm.s for lm in items])
@@ -127,7 +133,7 @@ def build_component(c: Component, spec: AircraftSpec, n_quad: int = 64) -> Compo
     D = damping_matrix(c, K, M, omega1)
     dofs = part.dofs(c)
     return ComponentStructure(c, frame, up_sign, np.asarray(c.root, float), [d.name for d in dofs], mp, K, D, M,
-                              omega1, tuple(d.motion for d in dofs))
+                              omega1, tuple(d.motion for d in dofs), lumped_on(c, spec))
 
 
 def clamped_frequencies(cs: ComponentStructure) -> np.ndarray:

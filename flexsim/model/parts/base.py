@@ -28,6 +28,7 @@ from ...structure.aircraft import AircraftStructure, MassSet
 from ...structure.part import Point, times
 from ...structure.points import PointMap
 from ..kinematics import c_bi
+from ..placement import Placed
 
 # the kinds of loads, each summed apart (root loads, the loads function and the load factor name them)
 AERODYNAMIC, PROPULSION, APPLIED, GRAVITY, INERTIA = "aerodynamic", "propulsion", "applied", "gravity", "inertia"
@@ -123,6 +124,8 @@ class Assembly:
     loads: dict = field(default_factory=dict)
     wind_offsets: dict = field(default_factory=dict)  # part key -> index of its first wind point
     parameter_offsets: dict = field(default_factory=dict)  # part key -> index in p of its first own parameter
+    # the mass points and engines whose place is a parameter (model/placement.py; ``mass`` holds the others)
+    placed: Placed = field(default_factory=Placed)
     # the named pieces of x and p (made from them): attitude, body velocities, elastic coordinates and rates, C_bi,
     # gravity in body axes, density, compressibility factor, gravity, load scale
     Theta: object = field(init=False)
@@ -173,6 +176,15 @@ class Assembly:
 
     def component_index(self, name: str) -> int:
         return [c.component.name for c in self.structure.components].index(name)
+
+    def engine_point(self, index: int) -> Point:
+        """The thrust point of engine ``index`` (spec.engines; on a component): the point map's, or the placement's
+        when its place is a parameter."""
+        pt = self.placed.engine_point(index)
+        if pt is not None:
+            return pt
+        eng = self.spec.engines[index]
+        return self.points.at(eng.component, eng.s, self.structure.component(eng.component).frame.T @ eng.offset)
 
 
 @dataclass

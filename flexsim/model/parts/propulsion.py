@@ -26,8 +26,8 @@ class Propulsion(ForcePart):
         return bool(spec.engines)
 
     def build(self, a: Assembly) -> None:
-        st, pm, thrust_loads = a.structure, a.points, a.loads[PROPULSION]
-        for eng in a.spec.engines:
+        st, thrust_loads = a.structure, a.loads[PROPULSION]
+        for k, eng in enumerate(a.spec.engines):
             thrust = a.u[a.controls.index("throttle")] * eng.max_thrust
             axis = dm(eng.thrust_axis)
             h = eng.rotor_angular_momentum
@@ -36,8 +36,7 @@ class Propulsion(ForcePart):
                 if h != 0.0:
                     thrust_loads.moment(-ca.cross(a.omega, h * axis), np.zeros((3, st.n_q)))
                 continue
-            cs = st.component(eng.component)
-            pt = pm.at(eng.component, eng.s, cs.frame.T @ eng.offset)
+            pt = a.engine_point(k)
             ci = a.component_index(eng.component)
             direction = pt.rotate(eng.thrust_axis) if eng.follows_structure else axis
             thrust_loads.force(thrust * direction, pt.r, pt, ci)
