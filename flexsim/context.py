@@ -30,16 +30,32 @@ class RunContext(FunctionCache):
         self._discretization: dict = {}
         self._geometry: dict = {}
         self._spec_keys: dict = {}  # id(spec) -> (spec, spec_key(spec)): the digest once per object
+        self._placed: dict = {}  # the models of a placement's aircraft (model/placement.py), by spec and placement
+        self._placement_keys: dict = {}  # (id(spec), placement) -> (spec, Placement.key(spec))
 
-    def model(self, spec, options: AeroOptions = AeroOptions()):
+    def model(self, spec, options: AeroOptions = AeroOptions(), placement=None):
         """The model of ``spec`` (an AircraftSpec, kept alive by the context) with ``options``, built once per
         content of the spec: a spec that came as a copy (a task sent to a worker process) finds the model built
-        for an equal one."""
-        from .model.build import build_model
+        for an equal one. With a ``placement`` (model/placement.py Placement) that can place ``spec``'s points, the
+        model is that of one model built per aircraft less those places (build.placed_model): the aircraft of a
+        study that moves only engines, masses or the centre of mass share one model's symbols and functions."""
+        from .model.build import build_model, placed_model
 
         if id(spec) not in self._spec_keys:
             self._spec_keys[id(spec)] = (spec, spec_key(spec))
         key = (self._spec_keys[id(spec)][1],) + options.key()
+        if placement is not None and placement.placeable(spec):
+            if (id(spec), placement) not in self._placement_keys:
+                self._placement_keys[(id(spec), placement)] = (spec, placement.key(spec))
+            family_key = (self._placement_keys[(id(spec), placement)][1], placement) + options.key()
+            if family_key not in self._models:
+                neutral = placement.neutral(spec)
+                self._models[family_key] = (neutral, build_model(
+                    neutral, options.aero, n_peters=options.n_peters, apparent_mass=options.apparent_mass,
+                    theory=options.theory, cache=self, fit=options.fit, placement=placement))
+            if key + (placement,) not in self._placed:
+                self._placed[key + (placement,)] = (spec, placed_model(self._models[family_key][1], spec))
+            return self._placed[key + (placement,)][1]
         if key not in self._models:
             self._models[key] = (spec, build_model(spec, options.aero, n_peters=options.n_peters,
                                                    apparent_mass=options.apparent_mass, theory=options.theory,

@@ -83,8 +83,11 @@ class StepContext:
     def __init__(self, scen, out: Path, results: Results, run: RunContext | None = None, figures: bool = True,
                  configuration: str = "", progress: Callable[[object], None] | None = None, drawer=None,
                  workers: int | None = 1, scheduler: str | None = None, names: OutputNames | None = None,
-                 files=None):
+                 files=None, placements: dict | None = None):
         self.scen, self.out, self.results = scen, Path(out), results
+        # step label -> the placement (model/placement.py) in which alone its aircraft differ between the points of
+        # the study this context runs a point of: their models share one model's symbols and functions
+        self.placements = placements or {}
         if files is None:
             from .loading import AircraftFiles
 
@@ -123,7 +126,7 @@ class StepContext:
     # ------------------------------------------------------------------ models and conditions
     def model(self, spec, aero: str, step):
         """The model of ``spec`` with the step's aerodynamic model ``aero`` (a key of aero.py STEP_AERO)."""
-        return self.run.model(spec, step_aero(aero).options(step))
+        return self.run.model(spec, step_aero(aero).options(step), self.placements.get(step.label))
 
     def trim_kind(self, spec, step) -> str:
         return step.trim or ("flexible" if spec.rigid is not None else "clamped")

@@ -189,6 +189,9 @@ class Prepared:
     warnings: list[str] = field(default_factory=list)
     work: tuple[Work, Work] = field(default_factory=lambda: (Work(), Work()))  # outside studies, in study points
     files: AircraftFiles = field(default_factory=AircraftFiles)  # every aircraft file the scenario read
+    # study index -> step label -> the placement (model/placement.py) in which alone that step's aircraft differ
+    # between the study's points (steps whose aircraft differ otherwise are not named)
+    placements: dict = field(default_factory=dict)
 
     @property
     def total_work(self) -> Work:
@@ -224,8 +227,24 @@ def prepare(path: str | Path) -> Prepared:
             raise SpecError(f"{path}: {e}") from None
     work = scenario_work(scen, studies)
     check_work(*work, path)
-    for _, sd, points in studies:  # every point's aircraft is validated before anything runs
-        for p in points:
-            note(load_scenario(path, p["overrides"], sd.steps, scen=scen, files=files)[1])
+    placements = {}
+    for k, sd, points in studies:  # every point's aircraft is validated before anything runs
+        point_specs = [load_scenario(path, p["overrides"], sd.steps, scen=scen, files=files)[1] for p in points]
+        for spec_list in point_specs:
+            note(spec_list)
+        placements[k] = study_placements(scen, point_specs)
     return Prepared(path, scen, [scen.step[i] for i in keep], [specs[i] for i in keep], studies, list(warnings),
-                    work, files)
+                    work, files, placements)
+
+
+def study_placements(scen: ScenarioFile, point_specs: list[list]) -> dict:
+    """Step label -> the placement in which alone the step's aircraft differ between a study's points
+    (``point_specs``: each point's aircraft per step, None for steps outside the study; model/placement.py)."""
+    from ..model.placement import placement_between
+
+    out = {}
+    for j, st in enumerate(scen.step):
+        placement = placement_between([specs[j] for specs in point_specs])
+        if placement is not None:
+            out[st.label] = placement
+    return out

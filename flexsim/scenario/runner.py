@@ -102,12 +102,15 @@ def study_steps(scen, study_index: int):
                                    "reference": [], "trend": []})
 
 
-def run_point(scenario: str, study_index: int, point: dict, out: str, sub=None, files=None) -> Results:
+def run_point(scenario: str, study_index: int, point: dict, out: str, sub=None, files=None,
+              placements: dict | None = None) -> Results:
     """Run one study point's steps (the worker function of studies): its records, or the failure that stopped
     it. ``sub``: study_steps(the scenario, study_index), else read from the file; ``files``: the aircraft files
     as the scenario read them (loading.AircraftFiles), else read from the files. With both, the point reads no
     file (``scenario`` names it in messages only): a worker in another folder or on another host runs it. The
-    models are built in the worker process's run context, kept between its points (context.worker_context)."""
+    models are built in the worker process's run context, kept between its points (context.worker_context);
+    ``placements`` (step label -> model/placement.py Placement, loading.Prepared.placements): the steps whose
+    aircraft differ between the study's points only in those places share one model per worker."""
     from ..context import worker_context
     from .context import StepContext
     from .loading import AircraftFiles, load_scenario, read_scenario
@@ -120,7 +123,7 @@ def run_point(scenario: str, study_index: int, point: dict, out: str, sub=None, 
         sub, specs = load_scenario(scenario, point["overrides"], scen=sub, files=files)
         names = OutputNames(f"-s{study_index + 1}p{point['index'] + 1}")  # files apart from every other process's
         ctx = StepContext(sub, Path(out), results, run=worker_context(), figures=False,
-                          configuration=point["label"], names=names, files=files)
+                          configuration=point["label"], names=names, files=files, placements=placements)
         run_steps(sub, specs, ctx)
         normalize(results, sub)
     except FlexsimError as e:
@@ -264,7 +267,9 @@ def _run(prep, out: Path, results: Results, progress, workers, scheduler, t_star
                 progress(PointFinished(sd.label, i, not r.failures))
 
         sub = study_steps(scen, k)  # a point is sent what it needs, not paths to read (a worker may be elsewhere)
-        args = [(str(prep.path), k, p, str(out.resolve()), sub, prep.files) for p in points]
+        # a dict of placements per point (small; a dict shared by every task would be scattered item by item)
+        args = [(str(prep.path), k, p, str(out.resolve()), sub, prep.files, dict(prep.placements.get(k, {})))
+                for p in points]
         try:
             point_results = run_points(run_point, args, workers, scheduler, done)
         except Interrupted as stop:
