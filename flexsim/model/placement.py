@@ -207,23 +207,3 @@ def placement_between(specs) -> Placement | None:
         return None
     key = placement.key(first)
     return placement if all(placement.key(s) == key for s in specs[1:]) else None
-
-
-def shared_placements(specs) -> list[Placement | None]:
-    """For each of the aircraft ``specs`` (None allowed), the placement it shares with the others that differ from
-    it only in the places of lumped masses, engines on components and the rigid body's centre of mass
-    (placement_between of that group), or None: the steps of one scenario whose aircraft are such variants share
-    one placed model."""
-    groups: dict[str, list[int]] = {}
-    for i, spec in enumerate(specs):
-        if spec is not None:
-            every = Placement(tuple(range(len(spec.masses))),
-                              tuple(k for k, e in enumerate(spec.engines) if e.component is not None),
-                              spec.rigid is not None)
-            groups.setdefault(every.key(spec), []).append(i)
-    out: list[Placement | None] = [None] * len(specs)
-    for members in groups.values():
-        placement = placement_between([specs[i] for i in members])
-        for i in members:
-            out[i] = placement
-    return out

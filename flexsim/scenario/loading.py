@@ -192,9 +192,6 @@ class Prepared:
     # study index -> step label -> the placement (model/placement.py) in which alone that step's aircraft differ
     # between the study's points (steps whose aircraft differ otherwise are not named)
     placements: dict = field(default_factory=dict)
-    # step label -> the placement the aircraft of the steps run once share with other steps' (model/placement.py
-    # shared_placements: variants that differ only in the places of engines, masses, the centre of mass)
-    step_placements: dict = field(default_factory=dict)
 
     @property
     def total_work(self) -> Work:
@@ -236,12 +233,8 @@ def prepare(path: str | Path) -> Prepared:
         for spec_list in point_specs:
             note(spec_list)
         placements[k] = study_placements(scen, point_specs)
-    from ..model.placement import shared_placements
-
-    kept = [specs[i] for i in keep]
-    step_placements = {scen.step[i].label: pl for i, pl in zip(keep, shared_placements(kept)) if pl is not None}
-    return Prepared(path, scen, [scen.step[i] for i in keep], kept, studies, list(warnings), work, files,
-                    placements, step_placements)
+    return Prepared(path, scen, [scen.step[i] for i in keep], [specs[i] for i in keep], studies, list(warnings),
+                    work, files, placements)
 
 
 def study_placements(scen: ScenarioFile, point_specs: list[list]) -> dict:

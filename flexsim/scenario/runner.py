@@ -254,7 +254,7 @@ def _run(prep, out: Path, results: Results, progress, workers, scheduler, t_star
     scen = prep.scenario
     base = scen.model_copy(update={"step": prep.steps})
     ctx = StepContext(base, out, results, progress=progress, figures=figures, drawer=drawer, workers=workers,
-                      scheduler=scheduler, files=prep.files, placements=prep.step_placements)
+                      scheduler=scheduler, files=prep.files)
     run_steps(base, prep.specs, ctx)
     results.meta["wall_time_s"] = time.perf_counter() - t_start
     t0 = time.perf_counter()
