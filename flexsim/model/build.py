@@ -26,7 +26,8 @@ aerodynamic parts (3 per point, north-east-down, strips: at each strip; gust pen
 p = [rho (kg/m^3), fc (compressibility factor on lift), g (m/s^2), load_scale (the factor on the aircraft
 file's point loads, [[point_load]]; unused by a model without them)], then the aerodynamic parts' own parameters
 (the vortex lattice: its influence matrix at the operating point's Mach number; ``Model.parameters`` completes a
-p of four at a speed and altitude).
+p of four at a speed and altitude), then, for a model built with a placement (placement.py), the places and shapes of
+its placed points (``Model.placement_values``).
 """
 
 from __future__ import annotations
