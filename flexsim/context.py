@@ -38,13 +38,14 @@ class RunContext(FunctionCache):
         content of the spec: a spec that came as a copy (a task sent to a worker process) finds the model built
         for an equal one. With a ``placement`` (model/placement.py Placement) that can place ``spec``'s points, the
         model is that of one model built per aircraft less those places (build.placed_model): the aircraft of a
-        study that moves only engines, masses or the centre of mass share one model's symbols and functions."""
+        study that moves only engines, masses or the centre of mass share one model's symbols and functions (strip
+        aerodynamics: AeroOptions.shares_placement)."""
         from .model.build import build_model, placed_model
 
         if id(spec) not in self._spec_keys:
             self._spec_keys[id(spec)] = (spec, spec_key(spec))
         key = (self._spec_keys[id(spec)][1],) + options.key()
-        if placement is not None and placement.placeable(spec):
+        if placement is not None and options.shares_placement and placement.placeable(spec):
             if (id(spec), placement) not in self._placement_keys:
                 self._placement_keys[(id(spec), placement)] = (spec, placement.key(spec))
             family_key = (self._placement_keys[(id(spec), placement)][1], placement) + options.key()

@@ -19,6 +19,13 @@ class AeroOptions:
     # PanelFit; the part model/parts/fitted_lattice.py), None otherwise
     fit: object = None
 
+    @property
+    def shares_placement(self) -> bool:
+        """Its models can be placed models (model/placement.py): strips without a fit. The panel methods' models
+        are built per aircraft (their parts' own parameters in p, and the fitted models linearize.fitted_part_model
+        makes from a model's aircraft, are not written for a placement's parameters after them)."""
+        return self.theory == "strip" and self.fit is None
+
     def key(self) -> tuple:
         from ..aero.unsteady import lag_model
 
