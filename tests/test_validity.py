@@ -147,7 +147,7 @@ def test_a_singular_jacobian_is_a_failed_equilibrium_not_an_exception(root, monk
 
     def singular(name):
         f = dense(name)
-        if name != "lin":
+        if name not in ("lin", "lin_states"):  # Newton's J: lin's or its state part
             return f
         return lambda *a: (lambda out: (out[0], 0.0 * out[1], *out[2:]))(f(*a))
 

@@ -90,7 +90,7 @@ def clamped_equilibrium(model: Model, cond: Condition, u=None, tol: float = 1e-1
             invalid = state_problem(model, x)
             return Equilibrium(x, u, w, p, res, it, not invalid, cond.speed, cond.altitude,
                                f"the equilibrium is outside the model's range: {invalid}" if invalid else "", invalid)
-        J = model.functions.dense("lin")(xd, x, u, w, p)[1]
+        J = model.functions.dense("lin_states")(xd, x, u, w, p)[1]
         try:
             with np.errstate(all="ignore"):
                 x[free] += np.linalg.solve(J[np.ix_(rows, free)], r)

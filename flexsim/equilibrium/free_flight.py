@@ -119,7 +119,6 @@ class TrimSolver:
         self.n_z = z.shape[0]
         self.n_dyn = int(dyn.shape[0])
         self.kin_n = int(kin.shape[0])
-        self._scale = ca.SX.sym("scale", self.n_dyn)
         self._nlp_args = (z, par, dyn, kin)
         self._solvers: dict[bool, object] = {}
         from ..model.evaluate import DenseFunction
@@ -129,14 +128,16 @@ class TrimSolver:
             self._kin = ca.Function("trim_kin", [z, par], [ca.jacobian(kin, z)])
         self._mass = float(np.array(model.functions.kinetic()(np.zeros(model.n_x))[1])[0, 0])
         self._jac = None
+        self._form = False  # the form of IPOPT's problem the conditions solved so far took (least squares?)
 
     def _solver(self, least_squares: bool):
         import casadi as ca
 
         if least_squares not in self._solvers:
             z, par, dyn, kin = self._nlp_args
-            ps = ca.vertcat(par, self._scale)
-            scaled = dyn / self._scale
+            scale = ca.SX.sym("scale", self.n_dyn)
+            ps = ca.vertcat(par, scale)
+            scaled = dyn / scale
             if least_squares:  # residuals as extra variables e: min 1/2 |e|^2 s.t. r(z) = e
                 e = ca.SX.sym("e", self.n_dyn)
                 nlp = {"x": ca.vertcat(z, e), "p": ps, "f": 0.5 * ca.sumsqr(e), "g": ca.vertcat(scaled - e, kin)}
@@ -149,6 +150,28 @@ class TrimSolver:
             self._solvers[least_squares] = self.model.functions.stored(
                 name, lambda: ca.nlpsol("trim", "ipopt", nlp, opts), sys.modules[__name__])
         return self._solvers[least_squares]
+
+    def _jacobian(self):
+        """(z, par) -> (dyn, kin, d[dyn; kin]/dz) (dense numpy), Gauss-Newton's jacobian: for models with exact
+        beams from the model's own jacobians by the chain rule (_chain_jacobian); for the others IPOPT's own
+        constraint jacobian (nlpsol's nlp_jac_g: the symbolic jacobian of [dyn / scale (- e); kin], built once
+        for both) at unit scales and e = 0, which is d[dyn; kin]/dz to the bit (dyn / 1 = dyn), so that the
+        derivative of the trim's equations is built once, not a second time for Newton."""
+        if self._jac is None and self._chain_rule:
+            self._jac = self._chain_jacobian
+        elif self._jac is None:
+            from ..model.evaluate import DenseFunction
+
+            lsq = self._form if self._form in self._solvers or not self._solvers else next(iter(self._solvers))
+            jac_g = DenseFunction(self._solver(lsq).get_function("nlp_jac_g"))
+            n_dyn, n_z = self.n_dyn, self.n_z
+            e, ones = np.zeros(n_dyn if lsq else 0), np.ones(n_dyn)
+
+            def jacobian(z, par):
+                g, J = jac_g(np.concatenate([z, e]), np.concatenate([par, ones]))
+                return g[:n_dyn], g[n_dyn:], J[:, :n_z]
+            self._jac = jacobian
+        return self._jac
 
     def bounds(self, cond: FlightCondition, relaxed: bool = False):
         """(lb, ub, par) of the unknowns at ``cond``; ``relaxed``: without the control and thrust limits (what a
@@ -243,18 +266,7 @@ class TrimSolver:
         """The chord iterations of _newton; ``rows`` (a mask of the equations, dynamic then kinematic) keeps a
         subset (the rigid start: no elastic rows), ``project`` clips the iterate into the bounds instead of
         giving up there."""
-        import casadi as ca
-
-        if self._jac is None and self._chain_rule:
-            self._jac = self._chain_jacobian
-        elif self._jac is None:
-            from ..model.evaluate import DenseFunction
-
-            z, par_s, dyn, kin = self._nlp_args
-            self._jac = DenseFunction(self.model.functions.stored(
-                f"trim_jacobian_{self.kind}",
-                lambda: ca.Function("trim_jac", [z, par_s], [dyn, kin, ca.jacobian(ca.vertcat(dyn, kin), z)]),
-                sys.modules[__name__]))
+        jacobian = self._jacobian()
         free = lb < ub
         z = z0.copy()
         w = np.concatenate([1.0 / sc, 1.0 / kin_scale])
@@ -262,7 +274,7 @@ class TrimSolver:
         Jf, J = None, J0
         for it in range(max_iter):
             if (J is None) or (it > 0 and it % 4 == 0):  # chord method: one jacobian serves four steps
-                dyn, kin, J = self._jac(z, par)
+                dyn, kin, J = jacobian(z, par)
                 Jf = (J * w[:, None])[np.ix_(keep, free)]
             else:
                 if Jf is None:
@@ -294,7 +306,7 @@ class TrimSolver:
         lay, nu = self.model.layout, len(self.model.controls)
         x, u = z[: lay.n], z[lay.n : lay.n + nu]
         xd, dxd = (np.array(a) for a in self._xd(x))
-        E, J, Bu, _ = self.model.functions.dense("lin")(xd.ravel(), x, u, np.zeros(self.model.n_wind),
+        E, J, Bu = self.model.functions.dense("lin_states")(xd.ravel(), x, u, np.zeros(self.model.n_wind),
                                                           par[0:self.n_p])
         dyn, kin = (a.ravel() for a in self._resid(z, par))
         jac = np.zeros((self.n_dyn + self.kin_n, self.n_z))
@@ -436,6 +448,10 @@ class TrimSolver:
                     z0[lay.n + j] = 0.3
         z0 = np.clip(z0, lb, ub)
         kin_scale = self.kinematic_scales(cond)
+        n_free = int(np.sum(lb < ub))
+        dropped = ~np.isfinite(kin_scale)  # conditions a glide drops (no constraint: infinite bounds)
+        lsq = self.n_dyn + self.kin_n - int(dropped.sum()) > n_free  # IPOPT's problem in least-squares form
+        self._form = lsq
         found, how = None, ""
         if start is not None:  # continuation: Newton from the neighbouring trim, IPOPT if it fails
             found, how = self._newton(z0, lb, ub, par, sc, kin_scale, tol, J0=start.jacobian), "Newton continuation"
@@ -456,9 +472,6 @@ class TrimSolver:
             return Trim(self.kind, cond, True, res, how, x, u, np.zeros(model.n_wind),
                         p_model, self._unknowns(z, par), _deflections(model, x, u, p_model), 0,
                         time.perf_counter() - t0, z.copy(), J)
-        n_free = int(np.sum(lb < ub))
-        dropped = ~np.isfinite(kin_scale)  # conditions a glide drops (no constraint: infinite bounds)
-        lsq = self.n_dyn + self.kin_n - int(dropped.sum()) > n_free
         solver = self._solver(lsq)
         n_g = self.n_dyn + self.kin_n
         g_lim = np.zeros(n_g)

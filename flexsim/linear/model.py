@@ -215,7 +215,13 @@ class LinearModel:
 
     @property
     def input_names(self) -> tuple[str, ...]:
-        return self.description.control_names + self.description.wind_names
+        return self.description.control_names + (self.description.wind_names if self.has_winds else ())
+
+    @property
+    def has_winds(self) -> bool:
+        """Whether the model has the strip winds' input columns (a linear model for flutter has none:
+        model/linearize.py, ``winds``)."""
+        return self.B_w.shape[1] > 0
 
     @property
     def output_names(self) -> tuple[str, ...]:

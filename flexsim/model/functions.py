@@ -28,6 +28,7 @@ class ModelFunctions:
         self._structure = structure  # the AircraftStructure (for functions of material points: section_points)
         self._built: dict = {}
         self._dense: dict = {}
+        self._jacobians: dict = {}  # the residual's jacobians as expressions (_jacobian)
         self._store = store  # a FunctionStore (function_store.py): built functions kept on disk between runs
 
     def _get(self, key, make):
@@ -52,13 +53,21 @@ class ModelFunctions:
         return self._get(f"{name}_{tag}", make)
 
     def dense(self, name: str):
-        """The function ``name`` ('lin', 'dae', 'kinetic', 'outputs', ...) evaluated into dense numpy arrays. A
-        model whose residual has a cut form (exact beams: symbols.ChainBlocks) gives lin's arrays from its local
-        blocks (lin_from_blocks: the same numbers from functions whose size grows linearly with the elements)."""
+        """The function ``name`` ('lin', 'lin_states', 'dae', 'kinetic', 'outputs', ...) evaluated into dense numpy
+        arrays. 'lin' is evaluated as its two parts, lin_states and lin_winds, each built when first asked for
+        (what needs no gust columns never builds them). A model whose residual has a cut form (exact beams:
+        symbols.ChainBlocks) gives lin's arrays from its local blocks (lin_from_blocks: the same numbers from
+        functions whose size grows linearly with the elements)."""
         from .evaluate import DenseFunction
 
-        if name == "lin" and self._sym.blocks is not None:
-            return self.lin_from_blocks()
+        if name in ("lin", "lin_states") and self._sym.blocks is not None:
+            blocks = self.lin_from_blocks()
+            return blocks if name == "lin" else (lambda *args: blocks(*args)[:3])
+        if name == "lin":  # its two parts, each built when first asked for (lin_states, lin_winds)
+            if "lin" not in self._dense:
+                states, winds = self.dense("lin_states"), self.dense("lin_winds")
+                self._dense["lin"] = lambda *args: states(*args) + winds(*args)
+            return self._dense["lin"]
         if name not in self._dense:
             self._dense[name] = DenseFunction(getattr(self, name)())
         return self._dense[name]
@@ -68,10 +77,9 @@ class ModelFunctions:
         """(x, u, w, p) -> (E, f) of E xdot = f."""
         def make():
             s = self._sym
-            r = s.residual
-            E = ca.jacobian(r, s.xdot)
-            f = -ca.substitute(r, s.xdot, ca.DM.zeros(self._layout.n))
-            return ca.Function("dae", [s.x, s.u, s.w, s.p], [E, f], ["x", "u", "w", "p"], ["E", "f"])
+            f = -ca.substitute(s.residual, s.xdot, ca.DM.zeros(self._layout.n))
+            return ca.Function("dae", [s.x, s.u, s.w, s.p], [self._jacobian("E"), f], ["x", "u", "w", "p"],
+                               ["E", "f"])
         return self._get("dae", make)
 
     def residual(self) -> ca.Function:
@@ -81,16 +89,37 @@ class ModelFunctions:
             return ca.Function("residual", s.inputs, [s.residual], ["xdot", "x", "u", "w", "p"], ["r"])
         return self._get("residual", make)
 
+    def _jacobian(self, name: str) -> ca.SX:
+        """One of the residual's exact jacobians as an expression: E = dr/dxdot, J = -dr/dx, Bu = -dr/du, Bw =
+        -dr/dw; each is built once per model (seconds for a large one) and shared by the functions that hold it
+        (lin, lin_states, lin_winds, dae: the same expressions, so the same numbers)."""
+        if name not in self._jacobians:
+            s = self._sym
+            jac = ca.jacobian(s.residual, {"E": s.xdot, "J": s.x, "Bu": s.u, "Bw": s.w}[name])
+            self._jacobians[name] = jac if name == "E" else -jac
+        return self._jacobians[name]
+
     def lin(self) -> ca.Function:
         """(xdot, x, u, w, p) -> (E, J, Bu, Bw): exact jacobians of the residual."""
         def make():
-            s = self._sym
-            r = s.residual
-            return ca.Function(
-                "lin", s.inputs,
-                [ca.jacobian(r, s.xdot), -ca.jacobian(r, s.x), -ca.jacobian(r, s.u),
-                 -ca.jacobian(r, s.w)], ["xdot", "x", "u", "w", "p"], ["E", "J", "Bu", "Bw"])
+            return ca.Function("lin", self._sym.inputs, [self._jacobian(n) for n in ("E", "J", "Bu", "Bw")],
+                               ["xdot", "x", "u", "w", "p"], ["E", "J", "Bu", "Bw"])
         return self._get("lin", make)
+
+    def lin_states(self) -> ca.Function:
+        """(xdot, x, u, w, p) -> (E, J, Bu): lin's jacobians in the states and the controls (a linear model
+        without the strip winds' columns: what trims and flutter take)."""
+        def make():
+            return ca.Function("lin_states", self._sym.inputs, [self._jacobian(n) for n in ("E", "J", "Bu")],
+                               ["xdot", "x", "u", "w", "p"], ["E", "J", "Bu"])
+        return self._get("lin_states", make)
+
+    def lin_winds(self) -> ca.Function:
+        """(xdot, x, u, w, p) -> Bw: lin's jacobian in the strip winds (gust inputs)."""
+        def make():
+            return ca.Function("lin_winds", self._sym.inputs, [self._jacobian("Bw")], ["xdot", "x", "u", "w", "p"],
+                               ["Bw"])
+        return self._get("lin_winds", make)
 
     def lin_blocks(self) -> ca.Function:
         """(xdot, x, u, w, p) -> (B_v, B_z, d_v, d_z): the local blocks of the residual's cut form (models with

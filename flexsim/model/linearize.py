@@ -90,16 +90,25 @@ def aero_couplings(model: Model, point: OperatingPoint) -> tuple[AeroCoupling, .
     return tuple(out)
 
 
-def full_linear_model(model: Model, eq, *, outputs: bool = True, circulatory: bool = False) -> LinearModel:
+def full_linear_model(model: Model, eq, *, outputs: bool = True, circulatory: bool = False,
+                      winds: bool = True) -> LinearModel:
     """The linear model of every state at ``eq`` (a clamped equilibrium, a trim or an OperatingPoint), before
-    any view: what a view restricts, and what the time marching of a restrained run takes its rows from."""
+    any view: what a view restricts, and what the time marching of a restrained run takes its rows from.
+    ``winds``: with the strip winds' input columns B_w, D_w (without: none, LinearModel.has_winds False; their
+    jacobian is then never built)."""
     point = eq if isinstance(eq, OperatingPoint) else operating_point(model, eq)
     fn = model.functions
     args = (point.xdot, point.x, point.u, point.w, point.p)
-    E, J, Bu, Bw = fn.dense("lin")(*args)
-    n, nu, nw = model.layout.n, Bu.shape[1], Bw.shape[1]
+    n = model.layout.n
+    if winds:
+        E, J, Bu, Bw = fn.dense("lin")(*args)
+    else:
+        E, J, Bu = fn.dense("lin_states")(*args)
+        Bw = np.zeros((n, 0))
+    nu, nw = Bu.shape[1], Bw.shape[1]
     if outputs:
         y0, Cxd, Cx, Du, Dw = fn.dense("output_jacobians")(*args)
+        Dw = Dw[:, :nw]
         point = replace(point, y=y0.ravel())
     else:
         Cx, Cxd, Du, Dw = np.zeros((0, n)), np.zeros((0, n)), np.zeros((0, nu)), np.zeros((0, nw))
@@ -115,14 +124,16 @@ def full_linear_model(model: Model, eq, *, outputs: bool = True, circulatory: bo
 
 
 def linearize(model: Model, eq, view: View | str | ViewStructure = "UA", *, outputs: bool = True,
-              circulatory: bool = False) -> LinearModel:
+              circulatory: bool = False, winds: bool = True) -> LinearModel:
     """The linear model of ``model`` at the equilibrium ``eq`` (a clamped equilibrium or a trim, or an
     OperatingPoint) in ``view``; ``outputs``: with the output matrices; ``circulatory``: with the aerodynamic
-    parts' couplings for p-k and V-g (quasi-steady models only)."""
+    parts' couplings for p-k and V-g (quasi-steady models only); ``winds``: with the strip winds' input columns
+    (full_linear_model)."""
     vs = view if isinstance(view, ViewStructure) else view_structure(model.description, View.parse(view))
     point = eq if isinstance(eq, OperatingPoint) else operating_point(model, eq)
     check_state(model, point.x)  # exact beams' element rotations, modal deflections (model/validity.py)
-    lin = restrict(full_linear_model(model, point, outputs=outputs, circulatory=circulatory), vs.view, vs)
+    lin = restrict(full_linear_model(model, point, outputs=outputs, circulatory=circulatory, winds=winds),
+                   vs.view, vs)
     if not (np.all(np.isfinite(lin.E)) and np.all(np.isfinite(lin.J))):
         raise AnalysisError(f"the linear model of {vs.view} at V = {lin.point.speed:.6g} m/s is not finite")
     return lin
@@ -195,27 +206,29 @@ def with_fit_names(lin: LinearModel, fm: Model, fit: PanelFit) -> LinearModel:
 
 
 def fitted_linearize(model: Model, eq, view: View | str | ViewStructure = "UA", *, outputs: bool = True,
-                     lag_roots=None) -> LinearModel:
+                     lag_roots=None, winds: bool = True) -> LinearModel:
     """``linearize``, with the loads of a part outside the state space (``needs_fit``) as the lag states of their
     rational-function fit (flexsim.linear.rfa_model: Roger's form of G T(ik) H at the point's speed and Mach
     number, the fit's error in the model's ``aero_fit`` and first note), the loaded doublet lattice's
-    (``fits_increment``) as ``increment_linearize``'s; the same as ``linearize`` otherwise. Those parts'
+    (``fits_increment``) as ``increment_linearize``'s; the same as ``linearize`` otherwise (``winds`` as
+    linearize's: the fitted models keep their wind columns, which their gust columns extend). Those parts'
     couplings are taken on the quasi-steady model."""
     if fits_increment(model):
         if lag_roots is not None:
             raise NotAvailable("chosen lag roots with the loaded doublet lattice's fit (its default roots only)")
         return increment_linearize(model, eq, view, outputs=outputs)
     if not needs_fit(model):
-        return linearize(model, eq, view, outputs=outputs)
+        return linearize(model, eq, view, outputs=outputs, winds=winds)
     return with_rational_fit(linearize(model, eq, view, outputs=outputs, circulatory=True), lag_roots)
 
 
 def linear_family(model: Model, equilibrium_of: Callable[[float], object], view: View | str, *,
-                  outputs: bool = False, circulatory: bool = False,
-                  fitted: bool = False) -> Callable[[float], LinearModel]:
+                  outputs: bool = False, circulatory: bool = False, fitted: bool = False,
+                  winds: bool = False) -> Callable[[float], LinearModel]:
     """speed -> linear model of ``view`` at the equilibrium ``equilibrium_of(speed)``; an equilibrium that does
     not converge raises NotConverged with its cause (the analyses report it). ``fitted``: ``fitted_linearize``
-    (panel loads as lag states of their rational-function fit)."""
+    (panel loads as lag states of their rational-function fit). Like the outputs, the strip winds' columns are
+    left out unless asked for (``winds``): the flutter methods take none of them."""
     vs = view_structure(model.description, View.parse(view))
 
     def at(V: float) -> LinearModel:
@@ -224,7 +237,7 @@ def linear_family(model: Model, equilibrium_of: Callable[[float], object], view:
             raise NotConverged(f"no equilibrium at V = {V:.6g} m/s: {failure_text(eq, vs.view.kind)}",
                                getattr(eq, "cause", None))
         if fitted:
-            return fitted_linearize(model, eq, vs, outputs=outputs)
-        return linearize(model, eq, vs, outputs=outputs, circulatory=circulatory)
+            return fitted_linearize(model, eq, vs, outputs=outputs, winds=winds)
+        return linearize(model, eq, vs, outputs=outputs, circulatory=circulatory, winds=winds)
 
     return at

@@ -553,7 +553,7 @@ class ResidualRhs:
 
         lay = self.sim.model.layout
         if E is None:
-            E = self.sim.model.functions.dense("lin")(np.zeros(lay.n), x, u, w, self.sim.p)[0]
+            E = self.sim.model.functions.dense("lin_states")(np.zeros(lay.n), x, u, w, self.sim.p)[0]
         o, d, f = self.other, self.dyn, self.free
         Eo = E[np.ix_(o, f)]
         if np.array_equal(Eo, np.eye(f.size)[np.searchsorted(f, o)]):
