@@ -39,8 +39,9 @@ def method_result(ctx: StepContext, spec, step, aero: str, method: str, cond: Co
     if not eq.converged:
         raise NotConverged(f"no equilibrium at the V-g reference speed {v_ref:.6g} m/s: "
                            f"{failure_text(eq, view.kind)}", getattr(eq, "cause", None))
-    lin = linearize(qs, eq, view, outputs=False, circulatory=True)
-    vacuum = linearize(qs, lin.point.in_vacuum(), view, outputs=False, circulatory=True)
+    lin = linearize(qs, eq, view, outputs=False, circulatory=True, winds=False)
+    vacuum = linearize(qs, lin.point.in_vacuum(), view, outputs=False, circulatory=True,
+                       winds=False)
     return vg_method(lin, vacuum, k, unsteady=unsteady, g_s=step.structural_damping_g,
                      speed_range=(float(speeds[0]), float(speeds[-1])))
 

@@ -23,9 +23,9 @@ def run(step, spec, ctx: StepContext) -> None:
         model = ctx.model(spec, aero, step)
         for V, eq in equilibria(ctx, step, model, aero, cond, "no modes"):
             with ctx.attempt(step, f"{aero} at {V:.6g} m/s"):
-                lin = linearize(model, eq, view, outputs=False)
+                lin = linearize(model, eq, view, outputs=False, winds=False)
                 ea = eigen(lin)
-                es = eigen(linearize(model, lin.point.in_vacuum(), view, outputs=False))
+                es = eigen(linearize(model, lin.point.in_vacuum(), view, outputs=False, winds=False))  # no gusts
                 ka = [i for i in range(ea.values.size) if ea.values[i].imag >= 0]
                 ks = [i for i in range(es.values.size) if es.values[i].imag >= 0]
                 modes = classify(ea)

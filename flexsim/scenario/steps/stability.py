@@ -32,7 +32,8 @@ def run(step, spec, ctx: StepContext) -> None:
         for V, eq in equilibria(ctx, step, model, aero, cond, "no eigenvalues"):
             with ctx.attempt(step, f"{aero} at {V:.6g} m/s"):
                 # the unsteady panels' state space is their fit (loaded form, aero = 'QS': the vortex lattice's)
-                lin = (fitted_linearize if step_aero(aero).unsteady else linearize)(model, eq, view, outputs=False)
+                lin = (fitted_linearize if step_aero(aero).unsteady else linearize)(model, eq, view, outputs=False,
+                                                                                    winds=False)
                 e = eigen(lin)
                 modes = classify(e)
                 fit = lin.aero_fit.to_json() if lin.aero_fit is not None else None  # the doublet lattice's fit

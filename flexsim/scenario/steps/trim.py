@@ -12,7 +12,7 @@ def margins(model, tr) -> dict:
     from ...model.linearize import full_linear_model
     from ...stability.static_margin import static_margin
 
-    lin = full_linear_model(model, tr, outputs=False)
+    lin = full_linear_model(model, tr, outputs=False, winds=False)
     rigid, elastic = static_margin(lin), static_margin(lin, elastic=True)
     return {"cg_x_m": rigid.x_cg, "neutral_point_x_m": rigid.x_neutral, "static_margin_pct": 100 * rigid.margin,
             "neutral_point_elastic_x_m": elastic.x_neutral, "static_margin_elastic_pct": 100 * elastic.margin}
