@@ -30,13 +30,18 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg import lapack
 
 from . import tracking
 
 U = np.finfo(float).eps / 2  # the unit roundoff
-RQI_ITERATIONS = 8
+_getrf, _getrs = lapack.zgetrf, lapack.zgetrs
+RQI_ITERATIONS = 8  # LU factorizations at most (_rayleigh)
+RQI_STEPS = 16  # inverse-iteration steps at most
+STEP_RATIO = 0.1  # a step that lowers the residual by less than this factor: the next factors at the quotient
 COST_MARGIN = 1e-9  # a competing disc's lowest cost must exceed the found root's by this much
 SMALL_IMAG = 1e-9  # |Im l| / |l| below which a root not proved real is left to the full eigenproblem
+Z_ENTRY = 0.25  # _refined: the largest first-order coupling |B_kl / (B_ll - B_kk)| it separates
 MAX_BYTES = 256e6  # the bases of all modes (two complex n x n matrices each) at most this much memory
 
 
@@ -117,8 +122,15 @@ def _refined(B: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     off = ~np.eye(n, dtype=bool)
     with np.errstate(all="ignore"):
         Z = np.where(off, B / np.where(off, c[:, None, :] - c[:, :, None], 1.0), 0.0)
-        zn = np.abs(Z).sum(axis=2).max(axis=1)
-    usable = np.isfinite(zn) & (zn < 0.5)
+        aZ = np.abs(Z)
+        # pairs too close for first order (|Z_kl| > Z_ENTRY, or not finite) are not separated, and a row whose
+        # entries still sum to 1/2 or more keeps its first-order disc (any T = I + Z is a similarity)
+        keep = np.isfinite(aZ) & (aZ <= Z_ENTRY)
+        Z, aZ = np.where(keep, Z, 0.0), np.where(keep, aZ, 0.0)
+        rows = aZ.sum(axis=2) < 0.5
+        Z, aZ = Z * rows[:, :, None], aZ * rows[:, :, None]
+        zn = aZ.sum(axis=2).max(axis=1)
+    usable = np.isfinite(zn) & (zn < 0.5) & rows.any(axis=1)
     c2, R2 = np.zeros((m, n), complex), np.full((m, n), np.inf)
     if usable.any():
         T = np.eye(n) + Z[usable]
@@ -163,36 +175,50 @@ def _certify(c: np.ndarray, R: np.ndarray, j: np.ndarray, lam: np.ndarray, x: np
 
 def _rayleigh(A: np.ndarray, x: np.ndarray, sigma: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray,
                                                                                           np.ndarray]:
-    """Rayleigh quotient iteration on each D^-1 A D (A (m, n, n), D (m, n) scales) from x (m, n), sigma (m,):
-    (root, unit vector of A, converged)."""
+    """Inverse iteration with Rayleigh quotients on each D^-1 A D (A (m, n, n), D (m, n) scales) from x (m, n),
+    shift sigma (m,): (root, unit vector of A, converged). One LU factorization of D^-1 A D - sigma I serves the
+    steps while the residual falls by STEP_RATIO or more per step (the shift is the disc's centre, as near the root
+    as the disc is small: the steps converge at |l - sigma| / |l' - sigma|, l' the next root); else the matrix is
+    factored again at the current quotient (Rayleigh quotient iteration), at most RQI_ITERATIONS times."""
     m, n, _ = A.shape
-    x0 = x
-    A = A / D[:, :, None] * D[:, None, :]
-    tol = n * U * np.sqrt((A * A).sum(axis=(1, 2)))
-    x = x0 / D
+    Ab = A / D[:, :, None] * D[:, None, :]
+    tol = n * U * np.sqrt((Ab * Ab).sum(axis=(1, 2)))
+    x = x / D
     x = x / np.linalg.norm(x, axis=1, keepdims=True)
     lam = np.array(sigma, complex)
-    done, met = np.zeros(m, bool), np.zeros(m, bool)
-    eye = np.eye(n)
-    for _ in range(RQI_ITERATIONS):
-        todo = np.flatnonzero(~done)
-        if not todo.size:
-            break
-        try:
-            y = np.linalg.solve(A[todo] - lam[todo, None, None] * eye, x[todo, :, None])[:, :, 0]
-        except np.linalg.LinAlgError:  # a shift on a root to working precision: left to the full eigenproblem
-            break
-        with np.errstate(all="ignore"):
-            y = y / np.linalg.norm(y, axis=1, keepdims=True)
-        Ay = np.einsum("mik,mk->mi", A[todo], y)
-        q = np.einsum("mi,mi->m", y.conj(), Ay)
-        res = np.linalg.norm(Ay - q[:, None] * y, axis=1)
-        fine = np.isfinite(q) & np.isfinite(res)
-        x[todo[fine]], lam[todo[fine]] = y[fine], q[fine]
-        done[todo[met[todo] & fine]] = True  # one more iteration after the residual's bound is met
-        met[todo[fine & (res <= tol[todo])]] = True
-        if not fine.all():
-            break
+    done = np.zeros(m, bool)
+    diag = np.arange(n)
+    for i in range(m):
+        a, xi, shift = Ab[i], x[i], lam[i]
+        met, factored, res_prev, lu = False, 0, np.inf, None
+        for _ in range(RQI_STEPS):
+            if lu is None:
+                if factored >= RQI_ITERATIONS:
+                    break
+                s = a.astype(complex)
+                s[diag, diag] -= shift
+                lu, piv, info = _getrf(s, overwrite_a=True)
+                factored += 1
+                if info != 0:  # a shift on a root to working precision: left to the full eigenproblem
+                    break
+            y = _getrs(lu, piv, xi)[0]
+            with np.errstate(all="ignore"):
+                y = y * (1.0 / np.sqrt(np.vdot(y, y).real))
+                Ay = a @ y.real + 1j * (a @ y.imag)
+                q = np.vdot(y, Ay)
+                r = Ay - q * y
+                res = np.sqrt(np.vdot(r, r).real)
+            if not (np.isfinite(q) and np.isfinite(res)):
+                break
+            xi, lam[i] = y, q
+            if met:  # one more step after the residual's bound is met
+                done[i] = True
+                break
+            met = res <= tol[i]
+            if not met and res > STEP_RATIO * res_prev:
+                lu, shift = None, q
+            res_prev = res
+        x[i] = xi
     x = x * D
     return lam, x / np.linalg.norm(x, axis=1, keepdims=True), done
 
