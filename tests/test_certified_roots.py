@@ -75,3 +75,26 @@ def test_not_certified_where_the_tracker_picks_another_root():
     truth = _tracker(A[None], p_ref, v_ref)
     assert abs(truth[0] - w[o]) < 1e-12 * abs(w[o])
     assert not f.certified[0] or abs(f.p[0] - truth[0]) < 1e-12 * abs(truth[0])
+
+
+def test_a_close_pair_elsewhere_does_not_block_the_certificate():
+    """Roots 2 +- 40j, 3 +- 44j, -7 and two pairs -1 +- 3000j, -1 +- 3000.01j (0.01 rad/s apart), the matrix 1e-4 away
+    (relative, entry by entry) from the basis's: the first-order similarity cannot separate the close pair (their
+    coupling over their gap is far above 1), so it is left out of it (certified_roots.Z_ENTRY) instead of making the
+    similarity unusable for every root; 2 + 40j is certified and equals the tracker's pick to 1e-12. (With the pair
+    1000 rad/s apart it was certified before as well: the close pair alone blocked it.)"""
+    rng = np.random.default_rng(3)
+    values = np.array([2 + 40j, 2 - 40j, 3 + 44j, 3 - 44j, -1 + 3000j, -1 - 3000j, -1 + 3000.01j, -1 - 3000.01j, -7.0])
+    n = len(values)
+    A0 = _matrix(values, rng, np.logspace(0, -4, n))
+    A = A0 * (1 + 1e-4 * rng.standard_normal(A0.shape))
+    w0, X0 = np.linalg.eig(A0)
+    X0 = X0 / np.linalg.norm(X0, axis=0)
+    j = int(np.argmin(np.abs(w0 - (2 + 40j))))
+    bases = certified_roots.Bases.empty(1, n)
+    bases.set(np.arange(1), X0[None], np.array([j]), A0[None])
+    p_ref, v_ref = w0[[j]], X0[:, [j]]
+    f = certified_roots.follow(A[None], bases, np.arange(1), p_ref, v_ref, None, np.array([True]))
+    truth = _tracker(A[None], p_ref, v_ref)
+    assert f.certified[0]
+    assert abs(f.p[0] - truth[0]) < 1e-12 * abs(truth[0])

@@ -11,13 +11,16 @@ widened by the bounds of the rounding errors: of the products, |fl(Y A X) - Y A 
 4 (n + 2) u for complex arithmetic), and of the inverse: Y X = I + G, so Y A X = (I + G) X^-1 A X and the discs of
 X^-1 A X, the matrix similar to A, are those of B widened by ||G B'||_inf <= g ||B||_inf / (1 - g), g = ||G||_inf.
 
-The followed root is found by Rayleigh quotient iteration from its disc's column of X (Parlett 1974, Math. Comp.
-28, 679-693: the one-sided quotient converges quadratically for non-normal matrices) on D^-1 A D, D the
+The followed root is found by inverse iteration with Rayleigh quotients from its disc's column of X, shifted by
+the disc's centre and on one LU factorization while the residual falls fast (the centre is as near the root as the
+disc is small), else Rayleigh quotient iteration (Parlett 1974, Math. Comp. 28, 679-693: the one-sided quotient
+converges quadratically for non-normal matrices), on D^-1 A D, D the
 balancing of the basis's own matrix (LAPACK's gebal: the states' scales, rates against coordinates, differ by up
 to 1e5 on an exact beam, and the small roots are only accurate to rounding in the balanced form, as LAPACK's eig
 computes them), to a residual ||D^-1 A D x - l x|| <= n u ||D^-1 A D||_F (a backward-stable pair), and one iteration more
 (the bound alone leaves ill-conditioned roots 1e-9 from LAPACK's; one more brings them to its rounding). It is accepted when its disc is isolated (the
-disc's only eigenvalue is then the root found), when the root is in that disc, and when no other disc can hold a
+disc's only eigenvalue is then the root found; the first-order similarity of ``_refined`` leaves out the pairs
+of roots too close for it, whose discs then stay as they are), when the root is in that disc, and when no other disc can hold a
 root of lower tracking cost: a root in D(c, R) costs at least w (|l_ref - c| - R) / (|l_ref| + |c| + R)
 (tracking.cost_floor; the MAC term is >= 0). A root whose disc meets no other disc's mirror image in the real
 axis is real (A is real, so the mirror image of an eigenvalue is one, and it can only be in the same disc) and is
@@ -112,7 +115,8 @@ def _discs(A: np.ndarray, X: np.ndarray, Y: np.ndarray, g: np.ndarray) -> tuple[
 
 
 def _refined(B: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Gershgorin discs of T^-1 B T, T = I + Z with Z_kl = B_kl / (B_ll - B_kk) (k != l): B's eigenvectors to first
+    """Gershgorin discs of T^-1 B T, T = I + Z with Z_kl = B_kl / (B_ll - B_kk) (k != l; 0 where |Z_kl| > Z_ENTRY and in a row whose
+    sum still reaches 1/2: pairs too close to separate at first order): B's eigenvectors to first
     order (Wilkinson, The Algebraic Eigenvalue Problem, 1965, ch. 2 sec. 2.6 ff.), so that the off-diagonal part
     is of second order; where ||Z||_inf < 1/2 (then ||T||_inf ||T^-1||_inf <= 3, which bounds how B's rounding
     allowance and the solve's own rounding, 16 n u ||T||_inf ||T^-1||_inf ||B||_inf, carry over): (centres,
