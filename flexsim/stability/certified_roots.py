@@ -192,6 +192,7 @@ def _rayleigh(A: np.ndarray, x: np.ndarray, sigma: np.ndarray, D: np.ndarray) ->
     lam = np.array(sigma, complex)
     done = np.zeros(m, bool)
     diag = np.arange(n)
+    work = np.empty((n, n), complex, order="F")  # one matrix for every factorization (LAPACK's order: no copies)
     for i in range(m):
         a, xi, shift = Ab[i], x[i], lam[i]
         met, factored, res_prev, lu = False, 0, np.inf, None
@@ -199,9 +200,9 @@ def _rayleigh(A: np.ndarray, x: np.ndarray, sigma: np.ndarray, D: np.ndarray) ->
             if lu is None:
                 if factored >= RQI_ITERATIONS:
                     break
-                s = a.astype(complex)
-                s[diag, diag] -= shift
-                lu, piv, info = _getrf(s, overwrite_a=True)
+                work[...] = a
+                work[diag, diag] -= shift
+                lu, piv, info = _getrf(work, overwrite_a=True)
                 factored += 1
                 if info != 0:  # a shift on a root to working precision: left to the full eigenproblem
                     break
