@@ -7,6 +7,10 @@ the exact Goland p-k process spent 2.3-2.6 s of system time in page faults (783k
 those analyses (measured with /usr/bin/time; with the trim threshold raised: 56k faults, 0.25 s, and 3.7 s less CPU
 in all). Raising the trim threshold and padding the heap's growth keeps the freed pages for reuse; the peak
 resident memory is unchanged (242 against 237 MB there), the memory is kept until the process ends.
+Setting either option also stops glibc from raising its mmap threshold (128 kB) as mapped blocks are freed, so
+every array of 128 kB or more (a 96-state complex matrix is 147 kB) was mapped and unmapped on its own, its pages
+faulted in at every allocation: the HALE wing's p-k process spent 1.6-10 s of system time so. Blocks below 32 MB
+now come from the heap too (hale_wing: 0.4 s of system time, 66k minor faults).
 """
 
 from __future__ import annotations
@@ -15,9 +19,10 @@ import ctypes
 import ctypes.util
 import sys
 
-M_TRIM_THRESHOLD, M_TOP_PAD = -1, -2  # glibc malloc.h
+M_TRIM_THRESHOLD, M_TOP_PAD, M_MMAP_THRESHOLD = -1, -2, -3  # glibc malloc.h
 TRIM_THRESHOLD = 1 << 30  # bytes free at the heap's top before they are given back
 TOP_PAD = 64 << 20  # bytes added to each growth of the heap
+MMAP_THRESHOLD = 32 << 20  # blocks from this size on are mapped apart from the heap (glibc's largest)
 
 
 def keep_freed_memory() -> bool:
@@ -30,4 +35,5 @@ def keep_freed_memory() -> bool:
     except (OSError, AttributeError):  # not glibc (musl has no mallopt)
         return False
     mallopt.argtypes, mallopt.restype = [ctypes.c_int, ctypes.c_int], ctypes.c_int
-    return bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD)) and bool(mallopt(M_TOP_PAD, TOP_PAD))
+    return (bool(mallopt(M_TRIM_THRESHOLD, TRIM_THRESHOLD)) and bool(mallopt(M_TOP_PAD, TOP_PAD))
+            and bool(mallopt(M_MMAP_THRESHOLD, MMAP_THRESHOLD)))
