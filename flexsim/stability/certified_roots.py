@@ -11,13 +11,16 @@ widened by the bounds of the rounding errors: of the products, |fl(Y A X) - Y A 
 4 (n + 2) u for complex arithmetic), and of the inverse: Y X = I + G, so Y A X = (I + G) X^-1 A X and the discs of
 X^-1 A X, the matrix similar to A, are those of B widened by ||G B'||_inf <= g ||B||_inf / (1 - g), g = ||G||_inf.
 
-The followed root is found by Rayleigh quotient iteration from its disc's column of X (Parlett 1974, Math. Comp.
-28, 679-693: the one-sided quotient converges quadratically for non-normal matrices) on D^-1 A D, D the
+The followed root is found by inverse iteration with Rayleigh quotients from its disc's column of X, shifted by
+the disc's centre and on one LU factorization while the residual falls fast (the centre is as near the root as the
+disc is small), else Rayleigh quotient iteration (Parlett 1974, Math. Comp. 28, 679-693: the one-sided quotient
+converges quadratically for non-normal matrices), on D^-1 A D, D the
 balancing of the basis's own matrix (LAPACK's gebal: the states' scales, rates against coordinates, differ by up
 to 1e5 on an exact beam, and the small roots are only accurate to rounding in the balanced form, as LAPACK's eig
 computes them), to a residual ||D^-1 A D x - l x|| <= n u ||D^-1 A D||_F (a backward-stable pair), and one iteration more
 (the bound alone leaves ill-conditioned roots 1e-9 from LAPACK's; one more brings them to its rounding). It is accepted when its disc is isolated (the
-disc's only eigenvalue is then the root found), when the root is in that disc, and when no other disc can hold a
+disc's only eigenvalue is then the root found; the first-order similarity of ``_refined`` leaves out the pairs
+of roots too close for it, whose discs then stay as they are), when the root is in that disc, and when no other disc can hold a
 root of lower tracking cost: a root in D(c, R) costs at least w (|l_ref - c| - R) / (|l_ref| + |c| + R)
 (tracking.cost_floor; the MAC term is >= 0). A root whose disc meets no other disc's mirror image in the real
 axis is real (A is real, so the mirror image of an eigenvalue is one, and it can only be in the same disc) and is
@@ -30,13 +33,18 @@ from dataclasses import dataclass
 
 import numpy as np
 import scipy.linalg as sla
+from scipy.linalg import lapack
 
 from . import tracking
 
 U = np.finfo(float).eps / 2  # the unit roundoff
-RQI_ITERATIONS = 8
+_getrf, _getrs = lapack.zgetrf, lapack.zgetrs
+RQI_ITERATIONS = 8  # LU factorizations at most (_rayleigh)
+RQI_STEPS = 16  # inverse-iteration steps at most
+STEP_RATIO = 0.1  # a step that lowers the residual by less than this factor: the next factors at the quotient
 COST_MARGIN = 1e-9  # a competing disc's lowest cost must exceed the found root's by this much
 SMALL_IMAG = 1e-9  # |Im l| / |l| below which a root not proved real is left to the full eigenproblem
+Z_ENTRY = 0.25  # _refined: the largest first-order coupling |B_kl / (B_ll - B_kk)| it separates
 MAX_BYTES = 256e6  # the bases of all modes (two complex n x n matrices each) at most this much memory
 
 
@@ -107,7 +115,8 @@ def _discs(A: np.ndarray, X: np.ndarray, Y: np.ndarray, g: np.ndarray) -> tuple[
 
 
 def _refined(B: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Gershgorin discs of T^-1 B T, T = I + Z with Z_kl = B_kl / (B_ll - B_kk) (k != l): B's eigenvectors to first
+    """Gershgorin discs of T^-1 B T, T = I + Z with Z_kl = B_kl / (B_ll - B_kk) (k != l; 0 where |Z_kl| > Z_ENTRY and in a row whose
+    sum still reaches 1/2: pairs too close to separate at first order): B's eigenvectors to first
     order (Wilkinson, The Algebraic Eigenvalue Problem, 1965, ch. 2 sec. 2.6 ff.), so that the off-diagonal part
     is of second order; where ||Z||_inf < 1/2 (then ||T||_inf ||T^-1||_inf <= 3, which bounds how B's rounding
     allowance and the solve's own rounding, 16 n u ||T||_inf ||T^-1||_inf ||B||_inf, carry over): (centres,
@@ -117,8 +126,15 @@ def _refined(B: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     off = ~np.eye(n, dtype=bool)
     with np.errstate(all="ignore"):
         Z = np.where(off, B / np.where(off, c[:, None, :] - c[:, :, None], 1.0), 0.0)
-        zn = np.abs(Z).sum(axis=2).max(axis=1)
-    usable = np.isfinite(zn) & (zn < 0.5)
+        aZ = np.abs(Z)
+        # pairs too close for first order (|Z_kl| > Z_ENTRY, or not finite) are not separated, and a row whose
+        # entries still sum to 1/2 or more keeps its first-order disc (any T = I + Z is a similarity)
+        keep = np.isfinite(aZ) & (aZ <= Z_ENTRY)
+        Z, aZ = np.where(keep, Z, 0.0), np.where(keep, aZ, 0.0)
+        rows = aZ.sum(axis=2) < 0.5
+        Z, aZ = Z * rows[:, :, None], aZ * rows[:, :, None]
+        zn = aZ.sum(axis=2).max(axis=1)
+    usable = np.isfinite(zn) & (zn < 0.5) & rows.any(axis=1)
     c2, R2 = np.zeros((m, n), complex), np.full((m, n), np.inf)
     if usable.any():
         T = np.eye(n) + Z[usable]
@@ -163,36 +179,51 @@ def _certify(c: np.ndarray, R: np.ndarray, j: np.ndarray, lam: np.ndarray, x: np
 
 def _rayleigh(A: np.ndarray, x: np.ndarray, sigma: np.ndarray, D: np.ndarray) -> tuple[np.ndarray, np.ndarray,
                                                                                           np.ndarray]:
-    """Rayleigh quotient iteration on each D^-1 A D (A (m, n, n), D (m, n) scales) from x (m, n), sigma (m,):
-    (root, unit vector of A, converged)."""
+    """Inverse iteration with Rayleigh quotients on each D^-1 A D (A (m, n, n), D (m, n) scales) from x (m, n),
+    shift sigma (m,): (root, unit vector of A, converged). One LU factorization of D^-1 A D - sigma I serves the
+    steps while the residual falls by STEP_RATIO or more per step (the shift is the disc's centre, as near the root
+    as the disc is small: the steps converge at |l - sigma| / |l' - sigma|, l' the next root); else the matrix is
+    factored again at the current quotient (Rayleigh quotient iteration), at most RQI_ITERATIONS times."""
     m, n, _ = A.shape
-    x0 = x
-    A = A / D[:, :, None] * D[:, None, :]
-    tol = n * U * np.sqrt((A * A).sum(axis=(1, 2)))
-    x = x0 / D
+    Ab = A / D[:, :, None] * D[:, None, :]
+    tol = n * U * np.sqrt((Ab * Ab).sum(axis=(1, 2)))
+    x = x / D
     x = x / np.linalg.norm(x, axis=1, keepdims=True)
     lam = np.array(sigma, complex)
-    done, met = np.zeros(m, bool), np.zeros(m, bool)
-    eye = np.eye(n)
-    for _ in range(RQI_ITERATIONS):
-        todo = np.flatnonzero(~done)
-        if not todo.size:
-            break
-        try:
-            y = np.linalg.solve(A[todo] - lam[todo, None, None] * eye, x[todo, :, None])[:, :, 0]
-        except np.linalg.LinAlgError:  # a shift on a root to working precision: left to the full eigenproblem
-            break
-        with np.errstate(all="ignore"):
-            y = y / np.linalg.norm(y, axis=1, keepdims=True)
-        Ay = np.einsum("mik,mk->mi", A[todo], y)
-        q = np.einsum("mi,mi->m", y.conj(), Ay)
-        res = np.linalg.norm(Ay - q[:, None] * y, axis=1)
-        fine = np.isfinite(q) & np.isfinite(res)
-        x[todo[fine]], lam[todo[fine]] = y[fine], q[fine]
-        done[todo[met[todo] & fine]] = True  # one more iteration after the residual's bound is met
-        met[todo[fine & (res <= tol[todo])]] = True
-        if not fine.all():
-            break
+    done = np.zeros(m, bool)
+    diag = np.arange(n)
+    work = np.empty((n, n), complex, order="F")  # one matrix for every factorization (LAPACK's order: no copies)
+    for i in range(m):
+        a, xi, shift = Ab[i], x[i], lam[i]
+        met, factored, res_prev, lu = False, 0, np.inf, None
+        for _ in range(RQI_STEPS):
+            if lu is None:
+                if factored >= RQI_ITERATIONS:
+                    break
+                work[...] = a
+                work[diag, diag] -= shift
+                lu, piv, info = _getrf(work, overwrite_a=True)
+                factored += 1
+                if info != 0:  # a shift on a root to working precision: left to the full eigenproblem
+                    break
+            y = _getrs(lu, piv, xi)[0]
+            with np.errstate(all="ignore"):
+                y = y * (1.0 / np.sqrt(np.vdot(y, y).real))
+                Ay = a @ y.real + 1j * (a @ y.imag)
+                q = np.vdot(y, Ay)
+                r = Ay - q * y
+                res = np.sqrt(np.vdot(r, r).real)
+            if not (np.isfinite(q) and np.isfinite(res)):
+                break
+            xi, lam[i] = y, q
+            if met:  # one more step after the residual's bound is met
+                done[i] = True
+                break
+            met = res <= tol[i]
+            if not met and res > STEP_RATIO * res_prev:
+                lu, shift = None, q
+            res_prev = res
+        x[i] = xi
     x = x * D
     return lam, x / np.linalg.norm(x, axis=1, keepdims=True), done
 
