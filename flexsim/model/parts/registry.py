@@ -1,5 +1,7 @@
 """The parts by name: the aerodynamic parts keyed by the theory a step names (AeroOptions.theory), the force parts
-in the order they are applied. A new part is its module and a line here (README, "How to add a part")."""
+in the order they are applied. A new part is its module and a line here (README, "How to add a part"). The panel
+parts (vortex and doublet lattices) are imported by their builders on first use: a strip model's process does not
+load the panel codes and what they import (scipy.interpolate, scipy.spatial)."""
 
 from __future__ import annotations
 
@@ -7,15 +9,11 @@ from ...aero.unsteady import lag_model
 from ...errors import NotAvailable
 from .base import AeroPart
 from .body_drag import BodyDrag
-from .doublet_lattice import DoubletLatticePart
-from .fitted_lattice import FittedDoubletLattice, FittedLatticeIncrement
 from .gravity import Gravity
-from .lattice_increment import LoadedDoubletLattice
 from .point_loads import PointLoads
 from .propulsion import Propulsion
 from .slender_bodies import SlenderBodies
 from .strips import StripAero
-from .vlm import VortexLatticeAero
 
 
 def _strips(spec, structure, options) -> StripAero:
@@ -33,6 +31,10 @@ def steady_loads(theory: str, spec) -> bool:
 def _doublet_lattice(spec, structure, options) -> AeroPart:
     """The doublet lattice's part by ``steady_loads``; with a fit about an equilibrium (``options.fit``, a time
     run's), its pressures as the fit's lag states (fitted_lattice.py)."""
+    from .doublet_lattice import DoubletLatticePart
+    from .fitted_lattice import FittedDoubletLattice, FittedLatticeIncrement
+    from .lattice_increment import LoadedDoubletLattice
+
     if options.fit is not None:
         if options.fit.increment:
             return FittedLatticeIncrement(spec, structure, options.fit)
@@ -42,7 +44,9 @@ def _doublet_lattice(spec, structure, options) -> AeroPart:
     return DoubletLatticePart(spec, structure)
 
 
-def _vortex_lattice(spec, structure, options) -> VortexLatticeAero:
+def _vortex_lattice(spec, structure, options) -> AeroPart:
+    from .vlm import VortexLatticeAero
+
     if lag_model(options.aero, options.n_peters).n:
         raise NotAvailable(f"aero_theory = 'vlm' is the steady vortex lattice: quasi-steady only (aero = 'QS'); "
                            f"the unsteady panel theory is aero_theory = 'dlm' (the doublet lattice; asked: "
