@@ -10,6 +10,25 @@ os.environ.setdefault("FLEXSIM_FUNCTION_STORE", "0")  # a fresh CI machine only 
 for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 ROOT = Path(__file__).resolve().parents[1]
+# the modules that test the figure process itself (background against serial, its interrupt): their runs draw as
+# a user's do; every other module's in-process CLI runs draw in the test's own process (below)
+FIGURE_PROCESS_TESTS = {"test_figures", "test_interrupts"}
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _figures_in_this_process(request):
+    """``flexsim.cli.main(["run", ...])`` called in a test draws its figures in the test's process, as
+    runner.run always does (FigureWorker(background=False)), not in a background process of its own: the same
+    figures (tests/test_figures.py checks background against serial), without a spawned interpreter importing
+    flexsim and matplotlib once per run (about 1 s of CPU each). Only FigureWorker's default in this process
+    changes: a subprocess (``python -m flexsim.cli run``) still starts its figure process. Module-scoped, so
+    that it holds for the module's fixtures too."""
+    with pytest.MonkeyPatch.context() as mp:
+        if Path(str(request.fspath)).stem not in FIGURE_PROCESS_TESTS:
+            from flexsim.output.figure_worker import FigureWorker
+
+            mp.setattr(FigureWorker.__init__, "__defaults__", (False,))
+        yield
 
 
 @pytest.fixture(scope="session")
