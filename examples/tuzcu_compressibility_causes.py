@@ -42,14 +42,12 @@ from scipy.interpolate import CubicSpline
 
 from flexsim import atmosphere
 from flexsim.aero.lift_deficiency import theodorsen
-from flexsim.aero.panels.dlm import DoubletLattice
-from flexsim.aero.panels.lattice import combine, component_lattice, mirror
+from flexsim.aero.panels.strip_lift import mid_span_lift
 from flexsim.equilibrium import Condition, FlightCondition, TrimSolver, clamped_equilibrium
 from flexsim.model.build import build_model
 from flexsim.model.linearize import linear_family
 from flexsim.spec import load_aircraft
 from flexsim.spec.load import read_toml
-from flexsim.spec.types import Component, PanelLayout, Station
 from flexsim.stability.correction import correction_curve, intersect
 from flexsim.stability.flutter import p_method
 
@@ -177,22 +175,6 @@ def candidate_1() -> None:
               f"effect of candidate 1 {', '.join(eff)}")
 
 
-def mid_span_lift(mach: float, k: float, pivot: float, aspect: float = 100.0, nx: int = 8) -> complex:
-    """Lift coefficient per radian of pitch about ``pivot`` (chord fraction) of the mid-span strip of a rectangular
-    wing of aspect ratio ``aspect`` by the doublet lattice (tests/test_compressible_unsteady.py's strip), k on
-    the semichord."""
-    L, w0, r = 0.5 * aspect, 0.25, 1.2
-    n = int(np.ceil(np.log(1 + L * (r - 1) / w0) / np.log(r)))
-    s = w0 * (r ** np.arange(n + 1) - 1) / (r - 1) * L / (w0 * (r ** n - 1) / (r - 1))
-    c = Component("w", "wing", "right", np.zeros(3), stations=tuple(Station(float(si), chord=1.0, m=1.0) for si in s))
-    half = component_lattice(c, PanelLayout(nx, n))
-    lat = combine([half, mirror(half)])
-    Q = DoubletLattice(lat, 0.5).qjj(mach, k)
-    xi = -lat.collocation[:, 0] - (pivot - 0.25)  # aft of the pivot (chord 1)
-    area = lat.area[:nx]
-    return complex((Q @ (1.0 + 2j * k * xi))[:nx] @ area / area.sum())
-
-
 def candidate_2(comp) -> None:
     print("\nCandidate 2: lift per rad of pitch about the elastic axis (37 % chord): the paper's strip fc 2 pi C(k) "
           "(1 + 2ik (0.75 - 0.37)) (circulatory only), the same with Theodorsen's apparent mass pi (ik + a k^2), "
@@ -203,7 +185,8 @@ def candidate_2(comp) -> None:
         kk = max(k, 1e-3)  # the lattice at k = 0.001 for the steady limit
         paper = comp.factor(M) * 2 * np.pi * complex(theodorsen(kk)) * (1 + 2j * kk * (0.75 - EA))
         full = paper + np.pi * (1j * kk + (2 * EA - 1) * kk**2)
-        lat = mid_span_lift(M, kk, EA)
+        lh, la = mid_span_lift(M, kk)
+        lat = complex(la - 2 * (EA - 0.25) * lh)  # pitch about the elastic axis
         print("  %-32s %6.3f %6.3f %16s %16s %16s %7.3f" % (label, M, kk, f"{paper:.3f}", f"{full:.3f}",
                                                             f"{lat:.3f}", abs(paper) / abs(lat)))
 

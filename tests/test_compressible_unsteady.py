@@ -18,9 +18,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from flexsim.aero.panels.dlm import DoubletLattice
-from flexsim.aero.panels.lattice import combine, component_lattice, mirror
-from flexsim.spec.types import Component, PanelLayout, Station
+from flexsim.aero.panels.strip_lift import mid_span_lift
 
 POSSIO = {  # (M, k): (per h / b, per rad about c/4)
     (0.5, 0.1): (0.12039 + 0.56476j, 5.79004 - 0.64133j),
@@ -28,21 +26,6 @@ POSSIO = {  # (M, k): (per h / b, per rad about c/4)
     (0.8, 0.1): (0.24710 + 0.63827j, 6.67528 - 1.85227j),
     (0.8, 0.3): (0.45441 + 1.37133j, 5.30383 - 0.33250j),
 }
-
-
-def mid_span_lift(mach: float, k: float, aspect: float = 100.0, nx: int = 8) -> np.ndarray:
-    """The mid-span strip's lift per unit heave and pitch (tests/test_panels.py's _root_strip_lift at a Mach
-    number): chord 1 (b = 0.5), strips from the plane of symmetry growing by 1.2 from a quarter chord."""
-    L, w0, r = 0.5 * aspect, 0.25, 1.2
-    n = int(np.ceil(np.log(1 + L * (r - 1) / w0) / np.log(r)))
-    s = w0 * (r ** np.arange(n + 1) - 1) / (r - 1) * L / (w0 * (r ** n - 1) / (r - 1))
-    c = Component("w", "wing", "right", np.zeros(3), stations=tuple(Station(float(si), chord=1.0, m=1.0) for si in s))
-    half = component_lattice(c, PanelLayout(nx, n))
-    lat = combine([half, mirror(half)])
-    Q = DoubletLattice(lat, 0.5).qjj(mach, k)
-    xi = -lat.collocation[:, 0]  # aft of the quarter chord
-    area = lat.area[:nx]
-    return np.array([(Q @ w)[:nx] @ area / area.sum() for w in (1j * k * np.ones(lat.n), 1.0 + 2j * k * xi)])
 
 
 @pytest.mark.parametrize("mach,k", sorted(POSSIO))
