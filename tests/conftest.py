@@ -1,4 +1,7 @@
 import os
+import shutil
+import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -13,6 +16,33 @@ ROOT = Path(__file__).resolve().parents[1]
 # the modules that test the figure process itself (background against serial, its interrupt): their runs draw as
 # a user's do; every other module's in-process CLI runs draw in the test's own process (below)
 FIGURE_PROCESS_TESTS = {"test_figures", "test_interrupts"}
+
+
+BYTECODE = "FLEXSIM_TEST_BYTECODE"  # the session's bytecode folder for the tests' child processes
+
+
+def pytest_configure(config):
+    """Where the environment forbids writing bytecode (PYTHONDONTWRITEBYTECODE, as on some machines), every
+    child process a test starts (``python -m flexsim.cli``, a study's workers, the figure process, Dask's
+    processes) would compile flexsim's modules again, about 0.3 s of CPU each: the children compile them once
+    into a folder of this session's instead (PYTHONPYCACHEPREFIX, a temporary folder removed at the end; the
+    source tree is not written to). The pytest processes themselves are not changed (their flags are set at
+    their start), and the xdist workers, started by the controller, inherit only the folder's name and set it
+    for their own children, so that they keep reading the installed packages' bytecode."""
+    if BYTECODE not in os.environ:  # this process owns the folder (no xdist, or the xdist controller)
+        if not sys.flags.dont_write_bytecode or os.environ.get("PYTHONPYCACHEPREFIX"):
+            return
+        config._flexsim_bytecode = tempfile.mkdtemp(prefix="flexsim-test-bytecode-")
+        os.environ[BYTECODE] = config._flexsim_bytecode
+    if "PYTEST_XDIST_WORKER" in os.environ or config.getoption("dist", "no") == "no":  # a process running tests
+        os.environ["PYTHONPYCACHEPREFIX"] = os.environ[BYTECODE]
+        os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+
+
+def pytest_unconfigure(config):
+    folder = getattr(config, "_flexsim_bytecode", None)
+    if folder:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 @pytest.fixture(scope="module", autouse=True)

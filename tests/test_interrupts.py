@@ -66,10 +66,22 @@ def _markers(out: Path) -> dict:
     return {"lock": LOCK in names, "figure": any(n.endswith(".png") for n in names)}
 
 
+def _phase(out: Path) -> str:
+    """The phase a run is in, from what its output folder shows now: "ready" (no lock yet: start-up, imports,
+    the scenario read), "lock" (model building and the sweep), "figure" (the analysis finished, figures being
+    drawn and the results written), "end" (the lock gone: the results written)."""
+    shown = _markers(out)
+    if not shown["lock"] and (out / "results.json").exists():  # written under the lock, which goes last
+        return "end"
+    return "figure" if shown["figure"] else "lock" if shown["lock"] else "ready"
+
+
 def _run(scen: Path, out: Path, figures: bool, sig: int | None = None, moment: tuple[str, float] = ("", 0.0)) -> dict:
     """``flexsim run`` (SIGINT at its default action: a pytest-xdist worker starts its children with it ignored),
     and ``sig`` sent at ``moment``: (marker, s after it), "ready" (the CLI installed its handlers) or one of
-    _markers, so that each phase is hit however fast the machine is at the time; the times of the markers."""
+    _markers, so that each phase is hit however fast the machine is at the time; the times of the markers, and
+    the phase the signal landed in (_phase, read right before it is sent: a run faster than the reference it
+    was planned from may have passed the planned phase by then)."""
     cmd = [sys.executable, "-m", "flexsim.cli", "run", str(scen), "--out", str(out), "--quiet"]
     p = subprocess.Popen(cmd + ([] if figures else ["--no-figures"]), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
                          text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
@@ -86,15 +98,16 @@ def _run(scen: Path, out: Path, figures: bool, sig: int | None = None, moment: t
         if "lock" in seen and not shown["lock"]:
             seen.setdefault("end", now)
         time.sleep(0.002)
-    sent = False
+    sent, landed = False, None
     if sig is not None:
         time.sleep(max(0.0, seen.get(anchor, 0.0) + delay - time.monotonic()))
+        landed = _phase(out)
         sent = p.poll() is None  # else the run had ended before the moment: no signal is sent
         t = time.monotonic()
         p.send_signal(sig)
     _, err = p.communicate(timeout=120)
     end = time.monotonic()
-    return {"rc": p.returncode, "took": end - t if sent else 0.0, "err": err, "sent": sent,
+    return {"rc": p.returncode, "took": end - t if sent else 0.0, "err": err, "sent": sent, "landed": landed,
             "at": {k: v - seen["ready"] for k, v in {**seen, "exit": end}.items()}}
 
 
@@ -148,8 +161,8 @@ def test_every_interrupt_leaves_results_and_nothing_else(tmp_path):
     for k, out, r in outcomes:
         figures, sig = cases[k]
         code = 130 if sig == signal.SIGINT else 143
-        where = (f"run {k} ({signal.Signals(sig).name} {moments[k][1]:.2f} s after {moments[k][0]}, figures "
-                 f"{figures}): {r['err'][-2000:]}")
+        where = (f"run {k} ({signal.Signals(sig).name} {moments[k][1]:.2f} s after {moments[k][0]}, landed in "
+                 f"{r['landed']}, figures {figures}): {r['err'][-2000:]}")
         assert r["rc"] in (code, -sig) if r["sent"] else r["rc"] == 0, where
         # about a second; a loaded machine takes longer (README: 0.65 s median, 2.5 s at most, of 273 signals
         # to goland_wing with the load at 4-7 on 2 cores; here 2.2 s once in the CLI's start-up, with the load at 5)
@@ -165,11 +178,12 @@ def test_every_interrupt_leaves_results_and_nothing_else(tmp_path):
             assert r["rc"] == code and res["interrupted"] == what, where
             assert any(f.startswith(f"interrupted ({what})") for f in res["failures"]), where
             assert "results of what finished are in" in r["err"], where
-            stopped.append((moments[k][0], len(res["flutter"])))
+            stopped.append((r["landed"], len(res["flutter"])))
         else:  # the signal came once the run had written its complete results, or after it ended
             assert _entries(res) == _entries(complete[figures]), where
             assert not r["sent"] or r["rc"] == -sig or "after the run had finished" in r["err"], where
-    # every phase was interrupted: before the sweep's entry was made, and after it (figures and writing)
+    # every phase was interrupted (the phase the run showed when the signal was sent, not the one planned):
+    # before the sweep's entry was made, and after it (figures and writing)
     assert {m for m, _ in stopped} == {"ready", "lock", "figure"}, stopped
     assert all(n == 0 for m, n in stopped if m == "ready") and all(n == 1 for m, n in stopped if m == "figure")
 

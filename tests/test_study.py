@@ -105,8 +105,9 @@ def dask_cluster(folder: Path, n_workers: int = 2):
 
     try:
         start(dask[0] + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(file)])
-        for _ in range(n_workers):  # each with the default threads (the cores), as `dask worker ADDRESS` has
-            start(dask[1] + ["--scheduler-file", str(file), "--no-dashboard", "--nworkers", "1"])
+        for _ in range(n_workers):  # each with the default threads (the cores), as `dask worker ADDRESS` has;
+            # no nanny: a process of its own that only watches its worker and restarts it
+            start(dask[1] + ["--scheduler-file", str(file), "--no-dashboard", "--no-nanny"])
         deadline = time.monotonic() + 120
         while not file.exists() and time.monotonic() < deadline:
             time.sleep(0.2)
@@ -134,8 +135,8 @@ def test_local_processes_and_dask_agree(tmp_path, root, monkeypatch):
     and the workers read no file (they are sent the steps and the aircraft data); the same results, bit for
     bit; then a loads scenario on the same cluster (a step's nonlinear tasks, a study point's mass cases made on
     a worker), the same as in this process. The wall times are compared by benchmarks/study_map.py, not here.
-    Over 60 s on a loaded machine (262 s at load 20 on 2 cores): a cluster of five processes (scheduler, two
-    nannies and their workers, each importing dask and then flexsim) is started, and each scenario is run
+    Over 60 s on a loaded machine (262 s at load 20 on 2 cores): a cluster of three processes (scheduler and two
+    workers, each importing dask, the workers then flexsim) is started, and each scenario is run
     here for the reference; the study is three points of the modal Goland wing and the loads the trainer's
     four cases of 0.5 s, the smallest that still send every kind of task."""
     scen = _write(tmp_path, root)
