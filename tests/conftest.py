@@ -66,10 +66,28 @@ def root() -> Path:
     return ROOT
 
 
+@pytest.fixture(scope="session")
+def trainer_jones_ua(root):
+    """(model, linear model): the trainer with Jones's unsteady strips trimmed level at 60 m/s and its UA linear
+    model, read (not changed) by test_export and test_export_controls, which share an xdist group (below) so
+    that it is built once."""
+    from flexsim.equilibrium import FlightCondition, trim
+    from flexsim.model.build import build_model
+    from flexsim.model.linearize import linearize
+    from flexsim.spec import load_aircraft
+
+    model = build_model(load_aircraft(root / "tests" / "data" / "trainer.toml"), "jones")
+    tr = trim(model, FlightCondition("level", 60.0, 1.225), "flexible")
+    assert tr.converged
+    return model, linearize(model, tr, "UA")
+
+
 def pytest_collection_modifyitems(config, items):
     """One xdist group per test module (``pytest -n 2 --dist loadgroup``, README), so that a module's fixtures
     are built once, in one worker; a regression module joins its paper's module (test_regression_X with test_X),
-    which runs the same scenario once per session (scenario_once)."""
+    which runs the same scenario once per session (scenario_once), and test_export_controls joins test_export
+    (one trainer linear model for both: trainer_jones_ua)."""
     for item in items:
-        name = Path(str(item.fspath)).stem.replace("test_regression_", "test_")
+        name = Path(str(item.fspath)).stem.replace("test_regression_", "test_").replace("test_export_controls",
+                                                                                      "test_export")
         item.add_marker(pytest.mark.xdist_group(name))

@@ -7,22 +7,15 @@ import numpy as np
 import pytest
 
 from flexsim.cli import main
-from flexsim.equilibrium import FlightCondition, trim
 from flexsim.linear.export import (control_name, read_mat, read_npz, state_space_data, to_control, to_scipy,
                                    write_mat, write_npz)
-from flexsim.model.build import build_model
-from flexsim.model.linearize import linearize
 from flexsim.simulate.linear_run import LinearSimulator
-from flexsim.spec import load_aircraft
 from flexsim.stability.eigen import eigen
 
 
 @pytest.fixture(scope="module")
-def trainer_ua(root):
-    model = build_model(load_aircraft(root / "tests" / "data" / "trainer.toml"), "jones")
-    tr = trim(model, FlightCondition("level", 60.0, 1.225), "flexible")
-    assert tr.converged
-    return model, linearize(model, tr, "UA")
+def trainer_ua(trainer_jones_ua):
+    return trainer_jones_ua  # (model, UA linear model) of the trainer at 60 m/s (conftest.py)
 
 
 def test_damp_of_the_exported_model_gives_flexsims_eigenvalues(trainer_ua):

@@ -9,21 +9,14 @@ import numpy as np
 import pytest
 
 from flexsim.cli import main
-from flexsim.equilibrium import FlightCondition, trim
 from flexsim.linear.delays import pade_coefficients, wind_point_delays
 from flexsim.linear.export import CONTROL_ORDER, read_npz, state_space_data, to_control
-from flexsim.model.build import build_model
-from flexsim.model.linearize import linearize
-from flexsim.spec import load_aircraft
 from flexsim.stability.eigen import eigen
 
 
 @pytest.fixture(scope="module")
-def trainer_ua(root):
-    model = build_model(load_aircraft(root / "tests" / "data" / "trainer.toml"), "jones")
-    tr = trim(model, FlightCondition("level", 60.0, 1.225), "flexible")
-    assert tr.converged
-    return linearize(model, tr, "UA")
+def trainer_ua(trainer_jones_ua):
+    return trainer_jones_ua[1]  # the UA linear model of the trainer at 60 m/s (conftest.py)
 
 
 def _response(A, B, C, D, w):

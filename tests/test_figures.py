@@ -43,8 +43,14 @@ def _named_figures(res) -> set:
     return names
 
 
-def test_background_and_serial_figures_are_the_same(tmp_path, monkeypatch):
-    rc, out, res = _run(tmp_path, name="background")
+@pytest.fixture(scope="module")
+def background(tmp_path_factory):
+    """The scenario run with its figures in the background process (a user's run): read by two tests."""
+    return _run(tmp_path_factory.mktemp("figures"), name="background")
+
+
+def test_background_and_serial_figures_are_the_same(tmp_path, monkeypatch, background):
+    rc, out, res = background
     monkeypatch.setenv(figure_worker.BACKGROUND_ENV, "0")
     rc2, out2, res2 = _run(tmp_path, name="serial")
     assert rc == rc2 == 0
@@ -54,12 +60,12 @@ def test_background_and_serial_figures_are_the_same(tmp_path, monkeypatch):
     assert not list(out.glob(".*tmp*"))  # no temporary file left
 
 
-def test_no_figures_writes_results_and_report_only(tmp_path):
+def test_no_figures_writes_results_and_report_only(tmp_path, background):
     rc, out, res = _run(tmp_path, "--no-figures")
     assert rc == 0 and res["figures"] == [] and not list(out.glob("*.png")) and not _named_figures(res)
     assert (out / "report.html").exists() and res["flutter"][0]["speed_m_s"] is not None
     # the same results as with figures, less the figures' names (the sweeps are results, not figures)
-    _, _, full = _run(tmp_path, name="with_figures")
+    _, _, full = background
     assert [s["method"] for s in res["sweeps"]] == [s["method"] for s in full["sweeps"]] == ["pk", "vg"]
     assert [m["re"] for m in res["sweeps"][0]["modes"]] == [m["re"] for m in full["sweeps"][0]["modes"]]
 
