@@ -102,9 +102,11 @@ def _run(scen: Path, out: Path, figures: bool, sig: int | None = None, moment: t
     if sig is not None:
         time.sleep(max(0.0, seen.get(anchor, 0.0) + delay - time.monotonic()))
         landed = _phase(out)
-        sent = p.poll() is None  # else the run had ended before the moment: no signal is sent
         t = time.monotonic()
-        p.send_signal(sig)
+        p.send_signal(sig)  # not sent if the run had ended before the moment (it polls the process first)
+        # sent as send_signal found the process: with a poll of ours before it, a run could exit in between (the
+        # other run's thread may hold the GIL meanwhile, 5 ms at a time) and count as signalled with exit status 0
+        sent = p.returncode is None
     _, err = p.communicate(timeout=120)
     end = time.monotonic()
     return {"rc": p.returncode, "took": end - t if sent else 0.0, "err": err, "sent": sent, "landed": landed,
