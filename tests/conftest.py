@@ -1,4 +1,7 @@
 import os
+import shutil
+import sys
+import tempfile
 from pathlib import Path
 
 import pytest
@@ -13,6 +16,33 @@ ROOT = Path(__file__).resolve().parents[1]
 # the modules that test the figure process itself (background against serial, its interrupt): their runs draw as
 # a user's do; every other module's in-process CLI runs draw in the test's own process (below)
 FIGURE_PROCESS_TESTS = {"test_figures", "test_interrupts"}
+
+
+BYTECODE = "FLEXSIM_TEST_BYTECODE"  # the session's bytecode folder for the tests' child processes
+
+
+def pytest_configure(config):
+    """Where the environment forbids writing bytecode (PYTHONDONTWRITEBYTECODE, as on some machines), every
+    child process a test starts (``python -m flexsim.cli``, a study's workers, the figure process, Dask's
+    processes) would compile flexsim's modules again, about 0.3 s of CPU each: the children compile them once
+    into a folder of this session's instead (PYTHONPYCACHEPREFIX, a temporary folder removed at the end; the
+    source tree is not written to). The pytest processes themselves are not changed (their flags are set at
+    their start), and the xdist workers, started by the controller, inherit only the folder's name and set it
+    for their own children, so that they keep reading the installed packages' bytecode."""
+    if BYTECODE not in os.environ:  # this process owns the folder (no xdist, or the xdist controller)
+        if not sys.flags.dont_write_bytecode or os.environ.get("PYTHONPYCACHEPREFIX"):
+            return
+        config._flexsim_bytecode = tempfile.mkdtemp(prefix="flexsim-test-bytecode-")
+        os.environ[BYTECODE] = config._flexsim_bytecode
+    if "PYTEST_XDIST_WORKER" in os.environ or config.getoption("dist", "no") == "no":  # a process running tests
+        os.environ["PYTHONPYCACHEPREFIX"] = os.environ[BYTECODE]
+        os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
+
+
+def pytest_unconfigure(config):
+    folder = getattr(config, "_flexsim_bytecode", None)
+    if folder:
+        shutil.rmtree(folder, ignore_errors=True)
 
 
 @pytest.fixture(scope="module", autouse=True)
@@ -36,10 +66,28 @@ def root() -> Path:
     return ROOT
 
 
+@pytest.fixture(scope="session")
+def trainer_jones_ua(root):
+    """(model, linear model): the trainer with Jones's unsteady strips trimmed level at 60 m/s and its UA linear
+    model, read (not changed) by test_export and test_export_controls, which share an xdist group (below) so
+    that it is built once."""
+    from flexsim.equilibrium import FlightCondition, trim
+    from flexsim.model.build import build_model
+    from flexsim.model.linearize import linearize
+    from flexsim.spec import load_aircraft
+
+    model = build_model(load_aircraft(root / "tests" / "data" / "trainer.toml"), "jones")
+    tr = trim(model, FlightCondition("level", 60.0, 1.225), "flexible")
+    assert tr.converged
+    return model, linearize(model, tr, "UA")
+
+
 def pytest_collection_modifyitems(config, items):
     """One xdist group per test module (``pytest -n 2 --dist loadgroup``, README), so that a module's fixtures
     are built once, in one worker; a regression module joins its paper's module (test_regression_X with test_X),
-    which runs the same scenario once per session (scenario_once)."""
+    which runs the same scenario once per session (scenario_once), and test_export_controls joins test_export
+    (one trainer linear model for both: trainer_jones_ua)."""
     for item in items:
-        name = Path(str(item.fspath)).stem.replace("test_regression_", "test_")
+        name = Path(str(item.fspath)).stem.replace("test_regression_", "test_").replace("test_export_controls",
+                                                                                      "test_export")
         item.add_marker(pytest.mark.xdist_group(name))
