@@ -32,6 +32,21 @@ class RunContext(FunctionCache):
         self._spec_keys: dict = {}  # id(spec) -> (spec, spec_key(spec)): the digest once per object
         self._placed: dict = {}  # the models of a placement's aircraft (model/placement.py), by spec and placement
         self._placement_keys: dict = {}  # (id(spec), placement) -> (spec, Placement.key(spec))
+        self._analyses: dict = {}  # typed inputs of an analysis (hashable) -> its result
+
+    def spec_key(self, spec) -> str:
+        """The digest of ``spec``'s content (``spec_key``), computed once per object the context keeps."""
+        if id(spec) not in self._spec_keys:
+            self._spec_keys[id(spec)] = (spec, spec_key(spec))
+        return self._spec_keys[id(spec)][1]
+
+    def analysis(self, inputs, compute):
+        """The result of the analysis whose typed inputs are ``inputs`` (a frozen dataclass holding everything the
+        result depends on), ``compute()`` the first time: a deterministic analysis asked again gives the same
+        result, so a second step with equal inputs reads it here (the caller must not change it)."""
+        if inputs not in self._analyses:
+            self._analyses[inputs] = compute()
+        return self._analyses[inputs]
 
     def model(self, spec, options: AeroOptions = AeroOptions(), placement=None):
         """The model of ``spec`` (an AircraftSpec, kept alive by the context) with ``options``, built once per
@@ -42,9 +57,7 @@ class RunContext(FunctionCache):
         aerodynamics: AeroOptions.shares_placement)."""
         from .model.build import build_model, placed_model
 
-        if id(spec) not in self._spec_keys:
-            self._spec_keys[id(spec)] = (spec, spec_key(spec))
-        key = (self._spec_keys[id(spec)][1],) + options.key()
+        key = (self.spec_key(spec),) + options.key()
         if placement is not None and options.shares_placement and placement.placeable(spec):
             if (id(spec), placement) not in self._placement_keys:
                 self._placement_keys[(id(spec), placement)] = (spec, placement.key(spec))

@@ -318,8 +318,8 @@ def pk_method(family_qs: Family, speeds, rtol: float = 1e-5) -> FlutterResult:
         crossing, notes = static_divergence(poly.parts["J"], family_qs)
         res.notes += notes
         res.divergence = _instability(crossing, b_ref) if crossing is not None else None
-    else:
-        static = p_method(family_qs, speeds, "US", rtol)
+    else:  # the speeds the p-k linearized are not linearized again
+        static = p_method(lambda V: exact[float(V)].linear if float(V) in exact else family_qs(V), speeds, "US", rtol)
         res.divergence = static.divergence
         res.stopped = stopped or static.stopped
     res.branches = [Branch(m.mode, m.p.real, m.p.imag, m.k) for m in pk.modes]

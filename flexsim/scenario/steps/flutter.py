@@ -3,6 +3,8 @@ entries with their figures (damping and frequency, root locus or V-g, mode shape
 
 from __future__ import annotations
 
+from dataclasses import dataclass, replace
+
 import numpy as np
 
 from ...errors import NotConverged, failure_text
@@ -46,13 +48,38 @@ def method_result(ctx: StepContext, spec, step, aero: str, method: str, cond: Co
                      speed_range=(float(speeds[0]), float(speeds[-1])))
 
 
+@dataclass(frozen=True)
+class MethodInputs:
+    """Everything one method's result (``method_result``) depends on: the aircraft's content, the step's fields
+    but its label, the aerodynamic model and method, the placement its model shares (model/placement.py) and the
+    flight conditions. Two steps with equal inputs (a load_scale list's 0 and a step at no load) get one result."""
+
+    spec: str  # RunContext.spec_key
+    step: str  # the step's fields less its label (JSON)
+    aero: str
+    method: str
+    placement: object
+    conditions: tuple  # Conditions' kind, altitude, rho, g, fc, load_scale, fixed_mach
+
+
+def method_inputs(ctx: StepContext, spec, step, aero: str, method: str, cond: Conditions) -> MethodInputs:
+    return MethodInputs(ctx.run.spec_key(spec), step.model_dump_json(exclude={"label"}), aero, method,
+                        ctx.placements.get(step.label), (cond.kind, cond.altitude, cond.rho, cond.g, cond.fc,
+                                                         cond.load_scale, cond.fixed_mach))
+
+
 def run(step, spec, ctx: StepContext) -> None:
     cond = ctx.conditions(spec, step)
     for aero in step.aero:
         for method in step.methods:
             ctx.progress(step, f"{aero} {method}")
             with ctx.attempt(step, f"{aero} {method}"):  # e.g. no trim at the first speed: a failure, go on
-                record(ctx, step, method_result(ctx, spec, step, aero, method, cond), cond)
+                computed = []
+                res = ctx.run.analysis(method_inputs(ctx, spec, step, aero, method, cond), lambda: computed.append(
+                    True) or method_result(ctx, spec, step, aero, method, cond))
+                if not computed:  # an earlier step's result: none of its time was spent here
+                    res = replace(res, seconds=0.0)
+                record(ctx, step, res, cond)
     if step.at_speeds or step.at_machs:
         from . import stability
 
