@@ -138,3 +138,47 @@ def test_goland_flutter_converges_with_shape_functions(root, goland):
     diffs = [abs(out[n] - out[6]) for n in (2, 3, 4)]
     assert diffs[0] < 2e-3 * out[6] and diffs[1] < 1e-4 * out[6] and diffs[2] < 2e-5 * out[6]
     assert out[6] == pytest.approx(136.98, rel=5e-3)
+
+
+def test_the_p_method_for_divergence_reads_the_pk_linearizations(goland):
+    """Few speeds (no speed polynomial): the p-k linearizes every speed and the p method finds the divergence on
+    the same family; no speed is linearized twice, and the answers are those of the p method on its own."""
+    calls = {}
+    fam = family(goland["models"]["qs"], "CW:wing", circulatory=True)
+
+    def counted(V):
+        calls[float(V)] = calls.get(float(V), 0) + 1
+        return fam(V)
+
+    speeds = np.linspace(150.0, 300.0, 6)
+    res = pk_method(counted, speeds)
+    assert max(calls.values()) == 1 and set(float(V) for V in speeds) <= set(calls)
+    alone = p_method(family(goland["models"]["qs"], "CW:wing", circulatory=True), speeds, "US")
+    assert res.divergence.speed == alone.divergence.speed
+
+
+def test_a_step_equal_to_an_earlier_one_is_not_analysed_again(root, tmp_path, monkeypatch):
+    """Two flutter steps that differ only in their labels get one analysis (RunContext.analysis) and the same
+    entries; a step at another density is analysed on its own."""
+    import flexsim.scenario.steps.flutter as steps
+    from flexsim.scenario import run_scenario
+
+    done = []
+    real = steps.method_result
+
+    def counted(ctx, spec, step, aero, method, cond):
+        done.append(step.label)
+        return real(ctx, spec, step, aero, method, cond)
+
+    monkeypatch.setattr(steps, "method_result", counted)
+    step = ('[[step]]\nkind = "flutter"\nlabel = "{}"\ncase = "CW:wing"\naero = ["US"]\nmethods = ["pk"]\n'
+            'speeds = {{min = 100.0, max = 160.0, n = 13}}\ndensity = {}\n')
+    path = tmp_path / "twice.toml"
+    path.write_text(f'title = "twice"\naircraft = "{(root / "aircraft" / "goland_wing.toml").as_posix()}"\n'
+                    + step.format("a", 1.225) + step.format("b", 1.225) + step.format("c", 1.0))
+    res = run_scenario(path, tmp_path / "out", workers=1)
+    assert done == ["a", "c"]
+    by = {e["label"]: e for e in res["flutter"]}
+    sw = {e["label"]: e for e in res["sweeps"]}
+    assert by["a"]["speed_m_s"] == by["b"]["speed_m_s"] != by["c"]["speed_m_s"]
+    assert sw["a"]["modes"] == sw["b"]["modes"]

@@ -318,8 +318,16 @@ def pk_method(family_qs: Family, speeds, rtol: float = 1e-5) -> FlutterResult:
         crossing, notes = static_divergence(poly.parts["J"], family_qs)
         res.notes += notes
         res.divergence = _instability(crossing, b_ref) if crossing is not None else None
-    else:  # the speeds the p-k linearized are not linearized again
-        static = p_method(lambda V: exact[float(V)].linear if float(V) in exact else family_qs(V), speeds, "US", rtol)
+    else:  # no speed linearized twice (the p-k's, and those the p method's refinement asks for again)
+        lins = {}
+
+        def linear_at(V):
+            V = float(V)
+            if V not in lins:
+                lins[V] = exact[V].linear if V in exact else family_qs(V)
+            return lins[V]
+
+        static = p_method(linear_at, speeds, "US", rtol)
         res.divergence = static.divergence
         res.stopped = stopped or static.stopped
     res.branches = [Branch(m.mode, m.p.real, m.p.imag, m.k) for m in pk.modes]
