@@ -101,10 +101,13 @@ def _flight_note(c: Crossing, b_ref: float) -> str:
     return f"{c.mode.name} at {c.speed:.6g} m/s, {c.frequency:.4g} rad/s, k = {k:.2g}{slow}"
 
 
-def p_method(family: Family, speeds, aero: str = "US", rtol: float = 1e-5) -> FlutterResult:
-    """Flutter and divergence of a family of state-space linear models by eigenvalues over ``speeds``."""
+def p_method(family: Family, speeds, aero: str = "US", rtol: float = 1e-5,
+             divergence_only: bool = False) -> FlutterResult:
+    """Flutter and divergence of a family of state-space linear models by eigenvalues over ``speeds``;
+    ``divergence_only``: oscillatory crossings clear of the real axis are not refined (sweep.py), so the flutter
+    is not found (the p-k's static limit)."""
     t0 = time.perf_counter()
-    sw = sweep(family, speeds, rtol)
+    sw = sweep(family, speeds, rtol, divergence_only)
     first = sw.first_linear
     desc = first.description
     res = FlutterResult(str(first.view), aero, "p", desc.aero_model, int(sw.values.shape[1]), speeds=sw.speeds)
@@ -327,7 +330,7 @@ def pk_method(family_qs: Family, speeds, rtol: float = 1e-5) -> FlutterResult:
                 lins[V] = exact[V].linear if V in exact else family_qs(V)
             return lins[V]
 
-        static = p_method(linear_at, speeds, "US", rtol)
+        static = p_method(linear_at, speeds, "US", rtol, divergence_only=True)
         res.divergence = static.divergence
         res.stopped = stopped or static.stopped
     res.branches = [Branch(m.mode, m.p.real, m.p.imag, m.k) for m in pk.modes]

@@ -163,11 +163,13 @@ def _structural_zero(l1: complex, l2: complex, values1, values2) -> bool:
     return abs(l1) < zero and abs(l2) < zero  # a position or heading eigenvalue dithering about 0
 
 
-def sweep(family: Family, speeds, rtol: float = 1e-5) -> Sweep:
+def sweep(family: Family, speeds, rtol: float = 1e-5, divergence_only: bool = False) -> Sweep:
     """Track modes over ``speeds`` (identities from the first speed) and find every crossing into Re > 0,
     refined to ``rtol`` relative in speed. A rigid-body oscillation that goes unstable only with the structure's
     dynamics stays flutter: body-freedom flutter (body_freedom, judged 1 % of the crossing speed beyond it:
-    _past_crossing)."""
+    _past_crossing). ``divergence_only``: the crossings of an oscillatory root that stays clear of the real axis
+    across its bracket (|l1 - l0| < Im l0, Im l1: the segment between them does not reach the axis) are not refined
+    and not reported (flutter, which a caller asking for the divergence alone does not read)."""
     speeds = np.asarray(speeds, dtype=float)
     prev = eigen(family(speeds[0]))
     prev0 = prev.linear
@@ -198,6 +200,8 @@ def sweep(family: Family, speeds, rtol: float = 1e-5) -> Sweep:
             if _structural_zero(l0, l1, values[i0], values[i]):
                 continue
             real_root = is_real(l0) and is_real(l1)
+            if divergence_only and not real_root and abs(l1 - l0) < min(l0.imag, l1.imag):
+                continue
             if real_root or (l0.imag > 0 and l1.imag > 0):
                 brackets.append((i0, i, b, real_root, last_eig[i0].vectors[:, b].copy(), cur))
         unstable |= s > 0
