@@ -142,7 +142,8 @@ def test_goland_flutter_converges_with_shape_functions(root, goland):
 
 def test_the_p_method_for_divergence_reads_the_pk_linearizations(goland):
     """Few speeds (no speed polynomial): the p-k linearizes every speed and the p method finds the divergence on
-    the same family; no speed is linearized twice, and the answers are those of the p method on its own."""
+    the same family, refining only the crossings that can be one; no speed is linearized twice, and the divergence
+    is that of the p method on its own (every crossing refined)."""
     calls = {}
     fam = family(goland["models"]["qs"], "CW:wing", circulatory=True)
 
