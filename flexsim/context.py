@@ -17,6 +17,7 @@ from .model.cache import FunctionCache
 from .model.options import AeroOptions
 
 MAX_WORKER_MODELS = 4  # models a worker process keeps between tasks (then it starts a new context)
+MAX_ANALYSES = 8  # analyses' results a run context keeps (RunContext.analysis)
 
 
 class RunContext(FunctionCache):
@@ -32,7 +33,7 @@ class RunContext(FunctionCache):
         self._spec_keys: dict = {}  # id(spec) -> (spec, spec_key(spec)): the digest once per object
         self._placed: dict = {}  # the models of a placement's aircraft (model/placement.py), by spec and placement
         self._placement_keys: dict = {}  # (id(spec), placement) -> (spec, Placement.key(spec))
-        self._analyses: dict = {}  # typed inputs of an analysis (hashable) -> its result
+        self._analyses: dict = {}  # typed inputs of an analysis (hashable) -> its result, the last MAX_ANALYSES
 
     def spec_key(self, spec) -> str:
         """The digest of ``spec``'s content (``spec_key``), computed once per object the context keeps."""
@@ -43,10 +44,16 @@ class RunContext(FunctionCache):
     def analysis(self, inputs, compute):
         """The result of the analysis whose typed inputs are ``inputs`` (a frozen dataclass holding everything the
         result depends on), ``compute()`` the first time: a deterministic analysis asked again gives the same
-        result, so a second step with equal inputs reads it here (the caller must not change it)."""
-        if inputs not in self._analyses:
-            self._analyses[inputs] = compute()
-        return self._analyses[inputs]
+        result, so a second step with equal inputs reads it here (the caller must not change it). The context keeps
+        the last MAX_ANALYSES results (a worker's context lives through a study's points: their results differ
+        and would otherwise all stay in memory)."""
+        if inputs in self._analyses:
+            return self._analyses[inputs]
+        result = compute()
+        self._analyses[inputs] = result
+        while len(self._analyses) > MAX_ANALYSES:
+            del self._analyses[next(iter(self._analyses))]
+        return result
 
     def model(self, spec, options: AeroOptions = AeroOptions(), placement=None):
         """The model of ``spec`` (an AircraftSpec, kept alive by the context) with ``options``, built once per

@@ -183,3 +183,16 @@ def test_a_step_equal_to_an_earlier_one_is_not_analysed_again(root, tmp_path, mo
     sw = {e["label"]: e for e in res["sweeps"]}
     assert by["a"]["speed_m_s"] == by["b"]["speed_m_s"] != by["c"]["speed_m_s"]
     assert sw["a"]["modes"] == sw["b"]["modes"]
+
+
+def test_the_run_context_keeps_only_its_last_analyses():
+    """RunContext.analysis keeps the last MAX_ANALYSES results (a study worker's context lives through all its
+    points): a result asked again within them is not computed again, an older one is."""
+    from flexsim.context import MAX_ANALYSES, RunContext
+
+    ctx, calls = RunContext(), []
+    for i in range(MAX_ANALYSES + 2):
+        assert ctx.analysis(("inputs", i), lambda i=i: calls.append(i) or 10 * i) == 10 * i
+    assert ctx.analysis(("inputs", MAX_ANALYSES + 1), lambda: calls.append("again")) == 10 * (MAX_ANALYSES + 1)
+    assert ctx.analysis(("inputs", 0), lambda: calls.append("again") or 0) == 0
+    assert calls == list(range(MAX_ANALYSES + 2)) + ["again"]
