@@ -16,7 +16,7 @@ from flexsim.equilibrium.conditions import FlightCondition
 from flexsim.equilibrium.free_flight import TrimSolver
 from flexsim.linear.frequency import frequency_domain
 from flexsim.model.build import build_model
-from flexsim.model.linearize import increment_linearize, linearize
+from flexsim.model.linearize import full_linear_model, increment_linearize, linearize
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_dlm_loaded import _toml  # noqa: E402
@@ -64,7 +64,7 @@ at_speeds = [{SPEED}]
     model = build_model(small_aircraft(), theory="dlm")
     tr = TrimSolver(model, "flexible").solve(FlightCondition("level", SPEED, RHO, altitude=0.0))
     assert tr.converged, tr.status
-    return res, tmp / "run", model, tr, increment_linearize(model, tr, "UA", outputs=False)
+    return res, tmp / "run", model, tr, increment_linearize(model, tr, "UA", outputs=False, winds=False)
 
 
 def _closest(w, targets):
@@ -117,6 +117,30 @@ def test_flight_modes_against_pk_on_the_loaded_lattice(served):
         j = int(np.argmin(np.abs(w - target)))
         pk = solve_modes(fd, SPEED, b, w[j:j + 1], v[:n, j:j + 1] / np.linalg.norm(v[:n, j])).p[0]
         assert abs(pk - w[j]) < 1e-2 * abs(pk), (w[j], pk)
+
+
+def test_the_fits_about_the_trims_share_one_model(served):
+    """The models of the increment's fits about the trims of one aircraft are one model's expressions with the fit's
+    numbers in p (model/fitted.py): the model of the fit at 58 m/s, taken from the one built for the fit at 60 m/s
+    (the fixture's), shares its functions and is the model built for that fit alone: residual and linear model
+    equal to 1e-12 of their size."""
+    from flexsim.model.linearize import fitted_part_model
+
+    _, _, model, tr, _ = served
+    shared = fitted_part_model(model, tr)[0]
+    tr58 = TrimSolver(model, "flexible").solve(FlightCondition("level", 58.0, RHO, altitude=0.0))
+    fm, feq, fit = fitted_part_model(model, tr58)
+    assert fm.functions is shared.functions and not np.array_equal(fit.x_trim, shared.aero_parts[0].fit.x_trim)
+    alone = build_model(model.spec, theory="dlm", fit=fit)
+    assert alone.functions is not fm.functions
+    rng = np.random.default_rng(0)
+    args = (rng.normal(size=feq.x.size), feq.x + 1e-2 * rng.normal(size=feq.x.size), feq.u, feq.w + 0.1, feq.p)
+    r, r0 = (np.asarray(m.functions.residual()(*args)) for m in (fm, alone))
+    assert np.abs(r - r0).max() <= 1e-12 * np.abs(r0).max()
+    a, b = (full_linear_model(m, feq, outputs=False, winds=False) for m in (fm, alone))
+    for name in ("E", "J", "B_u"):
+        x, x0 = getattr(a, name), getattr(b, name)
+        assert np.abs(x - x0).max() <= 1e-12 * np.abs(x0).max(), name
 
 
 def test_quasi_steady_stays_the_vortex_lattices(served):

@@ -22,6 +22,8 @@ class FunctionCache:
     def __init__(self):
         self._functions: dict = {}
         self._placed: dict = {}
+        # the models of a doublet lattice's fit whose fit is in p, one per fitted model and fit structure (fitted.py)
+        self.fitted: dict = {}
 
     def functions(self, model) -> ModelFunctions:
         """The functions of ``model`` (kept alive with them, so that its id is not reused), made on first use: by its

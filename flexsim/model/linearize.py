@@ -18,8 +18,9 @@ from ..linear.model import AeroCoupling, LinearModel, OperatingPoint, state_metr
 from ..linear.panel_fit import PanelFit, panel_fit
 from ..linear.rfa_model import with_rational_fit
 from ..linear.views import View, ViewStructure, restrict, view_structure
-from .build import Model, build_model
+from .build import Model
 from .description import deformed_component_shapes
+from .fitted import fitted_model, fitted_parameters
 from .validity import check_state
 
 
@@ -156,32 +157,31 @@ def fitted_part_model(model: Model, eq, view: View | str = "UA", build=None) -> 
     equilibrium or a trim; linear/panel_fit.py, on the linear model of ``view`` with its coupling) and the model
     whose aerodynamic part holds that fit as lag states (parts/fitted_lattice.py), with ``eq`` on its layout (the
     lag states at rest). ``build(spec, options)``: how the model is made (a run context's ``model``; default
-    ``build_model`` with a cache of its own, freed with it: every equilibrium has its own fit)."""
-    lin = linearize(model, eq, view, outputs=False, circulatory=True)
+    fitted.py ``fitted_model``: the loaded form's fits about the trims of one model share one model's functions, their
+    numbers in p)."""
+    # the loaded form's fit takes no wind columns (the clamped form's checks them: rfa_model.with_rational_fit)
+    lin = linearize(model, eq, view, outputs=False, circulatory=True, winds=not fits_increment(model))
     fit = panel_fit(lin, gust_point=model.aero_parts[0].gust_reference())
     o = replace(model.options, fit=fit)
-    if build is not None:
-        fm = build(model.spec, o)
-    else:
-        fm = build_model(model.spec, o.aero, n_peters=o.n_peters, apparent_mass=o.apparent_mass, theory=o.theory,
-                         fit=fit)
+    fm = build(model.spec, o) if build is not None else fitted_model(model, o)
     x = np.zeros(fm.layout.n)
     x[[fm.layout.names.index(n) for n in model.layout.names]] = eq.x
-    return fm, replace(eq, x=x, w=np.zeros(fm.n_wind), p=fm.parameters(eq.p, eq.speed, eq.altitude)), fit
+    p = fitted_parameters(model, fm, eq.p, eq.speed, eq.altitude)
+    return fm, replace(eq, x=x, w=np.zeros(fm.n_wind), p=p), fit
 
 
 def increment_linearize(model: Model, eq, view: View | str | ViewStructure = "UA", *,
-                        outputs: bool = True) -> LinearModel:
+                        outputs: bool = True, winds: bool = True) -> LinearModel:
     """The state space of the loaded doublet lattice (``fits_increment``) at the trim ``eq``: the model of its
     increment's fit about ``eq`` (``fitted_part_model``, the fit taken on every coordinate: view 'UA') linearized
     there in ``view``: the vortex lattice's quasi-steady model plus the fitted increment T(k) - I's lag states,
     named and typed as rfa_model.with_rational_fit names a clamped model's (<coordinate>.rfa_lag<l>, the controls',
     the body velocities', gust_angle.rfa_lag<l>: the fit's ModelFit.states), the fit's error in ``aero_fit`` and the
-    first note."""
+    first note; ``winds`` as linearize's."""
     v = check_fit_view(view.view if isinstance(view, ViewStructure) else View.parse(view))
     fm, feq, fit = fitted_part_model(model, eq)
     vs = view_structure(fm.description, v)
-    return with_fit_names(linearize(fm, feq, vs, outputs=outputs), fm, fit)
+    return with_fit_names(linearize(fm, feq, vs, outputs=outputs, winds=winds), fm, fit)
 
 
 def check_fit_view(view: View) -> View:
@@ -216,7 +216,7 @@ def fitted_linearize(model: Model, eq, view: View | str | ViewStructure = "UA", 
     if fits_increment(model):
         if lag_roots is not None:
             raise NotAvailable("chosen lag roots with the loaded doublet lattice's fit (its default roots only)")
-        return increment_linearize(model, eq, view, outputs=outputs)
+        return increment_linearize(model, eq, view, outputs=outputs, winds=winds)
     if not needs_fit(model):
         return linearize(model, eq, view, outputs=outputs, winds=winds)
     return with_rational_fit(linearize(model, eq, view, outputs=outputs, circulatory=True), lag_roots)

@@ -30,6 +30,8 @@ stays in cp_qs). The Trefftz plane's induced drag keeps cp_qs.
 
 from __future__ import annotations
 
+import copy
+
 import casadi as ca
 import numpy as np
 
@@ -41,44 +43,95 @@ from .lattice_increment import LoadedDoubletLattice
 WIND_AXES = ("north", "east", "down")
 
 
-def fitted_pressures(part, a: Assembly, gust_angle):
+def fit_numbers(f: PanelFit) -> dict:
+    """The numbers of a fit (a PanelFit) that its part's expressions take (``fitted_pressures``), by what they are:
+    CasADi constants (``dm``: exact zeros structural), the time scale s = b / U and U as floats."""
+    out = {"x_trim": dm(f.x_trim), "rate_trim": dm(f.rate_trim), "A0": dm(f.fit.A0), "A1": dm(f.fit.A1),
+           "A2": dm(f.fit.A2), "s": f.b_ref / f.speed, "speed": f.speed}
+    out.update({("lag", l_): dm(f.fit.lags[l_]) for l_ in range(f.fit.n_lag)})
+    for name, fit, trim in (("control", f.control_fit, f.u_trim[:f.n_controls]), ("state", f.state_fit, f.state_trim),
+                            ("gust", f.gust_fit, None)):
+        if fit is not None:
+            out[(name, "direct")] = dm(fit.A0 + fit.lags.sum(axis=0))
+            out.update({(name, l_): dm(fit.lags[l_]) for l_ in range(fit.n_lag)})
+            if trim is not None:
+                out[(name, "trim")] = dm(trim)
+    return out
+
+
+def as_parameters(numbers: dict, symbols) -> dict:
+    """``numbers`` (``fit_numbers``) taken from the parameter symbols ``symbols`` in order, each with its constant's
+    sparsity (its exact zeros stay structural): the same expressions with the fit's values in p (``fit_values``)."""
+    out, at = {}, 0
+    for key, v in numbers.items():
+        sp = ca.DM(v).sparsity()
+        out[key] = ca.SX(sp, symbols[at:at + sp.nnz()]) if isinstance(v, ca.DM) else symbols[at]
+        at += sp.nnz()
+    return out
+
+
+def fit_values(numbers: dict) -> np.ndarray:
+    """The values of ``numbers`` (``fit_numbers``) in the order ``as_parameters`` takes them from p."""
+    return np.concatenate([np.asarray(ca.DM(v).nonzeros(), float) for v in numbers.values()] or [np.zeros(0)])
+
+
+def fit_structure(f: PanelFit) -> np.ndarray:
+    """What the expressions of a fit's numbers taken as parameters (``as_parameters``) still take from the fit: its
+    indices, lag roots, gust point and each number's sparsity (``fit_numbers``). Fits with equal structures and
+    components have parts of one model (FittedLatticeIncrement.refitted)."""
+    parts = [f.positions, f.rates, f.fit.lag_roots, [float(f.increment)], f.gust_point, f.state_columns]
+    for g in (f.control_fit, f.gust_fit, f.state_fit):
+        parts.append(g.lag_roots if g is not None else [-1.0])
+    for v in fit_numbers(f).values():
+        sp = ca.DM(v).sparsity()
+        parts += [[sp.size1(), sp.size2()], sp.colind(), sp.row()]
+    return np.concatenate([np.asarray(p, float).ravel() for p in parts])
+
+
+def fit_pattern(f: PanelFit) -> tuple:
+    """A hashable key of a fit's structure and components (``fit_structure``)."""
+    return fit_structure(f).tobytes(), tuple(f.components)
+
+
+def fitted_pressures(part, a: Assembly, gust_angle, num: dict | None = None):
     """(cp, rows): the pressures of a part's fit (``part.fit``, a PanelFit) as expressions of the state, its rates,
     the controls and ``gust_angle`` (an expression, or None), and its lag states' rows (index, row), module
-    docstring."""
+    docstring; the fit's numbers ``num`` (``fit_numbers``: constants, or ``as_parameters``: in p)."""
     f = part.fit
+    num = fit_numbers(f) if num is None else num
     x, xdot, u = a.x, a.xdot, a.u
     idx = part.state_indices(a.layout)
     m, nl = f.n_coordinates, f.fit.n_lag
-    s = f.b_ref / f.speed  # b / U of the fit
+    s = num["s"]  # b / U of the fit
     P, R = f.positions, f.rates
-    rate = x[R] - dm(f.rate_trim)
-    cp = (ca.mtimes(dm(f.fit.A0), x[P] - dm(f.x_trim)) + s * ca.mtimes(dm(f.fit.A1), rate)
-          + s * s * ca.mtimes(dm(f.fit.A2), xdot[R]))
+    rate = x[R] - num["rate_trim"]
+    cp = (ca.mtimes(num["A0"], x[P] - num["x_trim"]) + s * ca.mtimes(num["A1"], rate)
+          + s * s * ca.mtimes(num["A2"], xdot[R]))
     rows = []
     for l_, beta in enumerate(f.fit.lag_roots):
         own = idx[l_ * m:(l_ + 1) * m]  # the lag states of root l, one per coordinate
         z = x[own]
-        cp += ca.mtimes(dm(f.fit.lags[l_]), z)
+        cp += ca.mtimes(num[("lag", l_)], z)
         rows.extend(zip(own, ca.vertsplit(xdot[own] - (-(beta / s) * z + rate))))
     at = nl * m
 
-    def inputs(fit, v):  # an input column's terms and lag rows: A_0 v + sum_l A_l (v - beta_l y_l)
+    def inputs(name, fit, v):  # an input column's terms and lag rows: A_0 v + sum_l A_l (v - beta_l y_l)
         nonlocal at, cp
         n = v.shape[0]
-        cp += ca.mtimes(dm(fit.A0 + fit.lags.sum(axis=0)), v)
+        cp += ca.mtimes(num[(name, "direct")], v)
         for l_, beta in enumerate(fit.lag_roots):
             own = idx[at:at + n]
             y = x[own]
-            cp -= beta * ca.mtimes(dm(fit.lags[l_]), y)
+            cp -= beta * ca.mtimes(num[(name, l_)], y)
             rows.extend(zip(own, ca.vertsplit(xdot[own] - (v - beta * y) / s)))
             at += n
 
     if f.control_fit is not None:
-        inputs(f.control_fit, u[:f.n_controls] - dm(f.u_trim[:f.n_controls]))
+        inputs("control", f.control_fit, u[:f.n_controls] - num[("control", "trim")])
     if f.state_fit is not None:  # the body velocities (loaded form): input columns driven by their perturbations
-        inputs(f.state_fit, x[f.state_columns] - dm(f.state_trim))
+        inputs("state", f.state_fit, x[f.state_columns] - num[("state", "trim")])
     if f.gust_fit is not None and gust_angle is not None:
-        inputs(f.gust_fit, gust_angle)
+        inputs("gust", f.gust_fit, gust_angle)
     return cp, rows
 
 
@@ -161,7 +214,10 @@ class FittedDoubletLattice(FittedStates, DoubletLatticePart):
 
 class FittedLatticeIncrement(FittedStates, LoadedDoubletLattice):
     """The vortex lattice's pressures with the doublet lattice's increment as the lag states of its fit about a
-    trim (module docstring)."""
+    trim (module docstring). The fit's numbers are parameters of the model, after the vortex lattice's own
+    (``fit_numbers`` in p): the models of the fits of one aircraft about its trims differ only in p, so they share
+    one model's expressions and functions (model/fitted.py); ``fixed_numbers`` holds what the expressions still
+    take from the fit (its indices, lag roots, gust point and sparsity)."""
 
     key = "dlm"
     loads_in_residual = True
@@ -172,20 +228,39 @@ class FittedLatticeIncrement(FittedStates, LoadedDoubletLattice):
         super().__init__(spec, structure, kernel)
         self.fit = fit
         self.gust_panel = int(np.argmin(np.abs(self.wind_points - fit.gust_point).sum(axis=1)))
+        self.fit_values = fit_values(fit_numbers(fit))
 
     @property
     def aero_model(self) -> str:
         return f"vortex lattice + doublet-lattice increment ({self.tables.dl.kernel}) + roger{self.fit.fit.n_lag}"
 
+    @property
+    def n_parameters(self) -> int:
+        return LoadedDoubletLattice.n_parameters.fget(self) + self.fit_values.size
+
+    def parameters(self, mach: float) -> np.ndarray:
+        return np.concatenate([LoadedDoubletLattice.parameters(self, mach), self.fit_values])
+
+    def refitted(self, fit: PanelFit) -> "FittedLatticeIncrement":
+        """This part with the fit ``fit`` in its parameters: a fit of the same structure (``fit_pattern``) about another
+        trim of the same aircraft."""
+        if fit_pattern(fit) != fit_pattern(self.fit):
+            raise ValueError("a fit of another pattern cannot take this part's expressions")
+        new = copy.copy(self)
+        new.fit, new.fit_values = fit, fit_values(fit_numbers(fit))
+        return new
+
     def fixed_numbers(self) -> np.ndarray:
-        return np.concatenate([LoadedDoubletLattice.fixed_numbers(self), self.fit.numbers()])
+        return np.concatenate([LoadedDoubletLattice.fixed_numbers(self), fit_structure(self.fit)])
 
     def build(self, a: Assembly) -> AeroBuilt:
         loads = a.loads[AERODYNAMIC]
         rows, U, cp_qs = self.quasi_steady_pressures(a)
         if cp_qs is None:
             return AeroBuilt()
-        angle = -ca.mtimes(a.Cbi[2, :], a.wind_of(self.key, self.gust_panel)) / self.fit.speed
-        dcp, lag_rows = fitted_pressures(self, a, angle)
+        own = a.parameters_of(self.key, self.n_parameters)
+        num = as_parameters(fit_numbers(self.fit), own[LoadedDoubletLattice.n_parameters.fget(self):])
+        angle = -ca.mtimes(a.Cbi[2, :], a.wind_of(self.key, self.gust_panel)) / num["speed"]
+        dcp, lag_rows = fitted_pressures(self, a, angle, num)
         self.add_loads(a, rows, cp_qs + dcp, U, loads, cp_drag=cp_qs)
         return AeroBuilt(ordered(lag_rows), [r[0].r for r in rows])
