@@ -39,7 +39,7 @@ def free():
         model = build_model(spec, theory=theory)
         tr = TrimSolver(model, "flexible").solve(FlightCondition("level", SPEED, RHO, altitude=0.0))
         assert tr.converged, tr.status
-        lin = linearize(model, tr, "UA", outputs=False, circulatory=theory == "dlm")
+        lin = linearize(model, tr, "UA", outputs=False, circulatory=theory == "dlm", winds=False)
         out[theory] = (model, tr, lin)
     return out
 
@@ -166,6 +166,7 @@ def test_the_fitted_increment_realizes_its_fit(free):
     from dataclasses import replace
 
     from flexsim.linear.panel_fit import panel_fit
+    from flexsim.model.fitted import fitted_parameters
     from flexsim.model.parts.fitted_lattice import FittedLatticeIncrement
     from flexsim.stability.pk import solve_modes
 
@@ -177,7 +178,7 @@ def test_the_fitted_increment_realizes_its_fit(free):
     assert isinstance(fm.aero_parts[0], FittedLatticeIncrement) and fm.n_wind == md.n_wind
     x = np.zeros(fm.layout.n)
     x[[fm.layout.names.index(nm) for nm in md.layout.names]] = td.x
-    lb = linearize(fm, replace(td, x=x, p=fm.parameters(td.p, td.speed, td.altitude)), "UA", outputs=False)
+    lb = linearize(fm, replace(td, x=x, p=fitted_parameters(md, fm, td.p, td.speed, td.altitude)), "UA", outputs=False)
     n = ld.n
     assert lb.n == n + fit.n_lag_states and lb.state_names[:n] == ld.state_names
     (c,) = ld.couplings
