@@ -95,10 +95,13 @@ def test_small_gust_nonlinear_equals_linear(trainer):
 
 def test_free_motion_conserves_energy_and_momentum(root):
     """No aerodynamics, gravity or damping: T + U, the inertial linear momentum and the angular momentum about
-    the inertial origin are constant over 10 s of tumbling and vibrating."""
+    the inertial origin are constant over 10 s of tumbling and vibrating. The fin bends in its first shape only:
+    its second (1230 rad/s, the wings' highest 200) would set the march's steps at this tolerance (22 s of CPU
+    against 9 s); the laws hold for any set of shapes (measured drifts: energy 1.3e-8, momenta 4e-11 and 1.4e-8;
+    with the fin's second shape 6.6e-7, 3e-12, 1.3e-9)."""
     spec = load_aircraft(root / "tests" / "data" / "stick_aircraft.toml")
     # the body with two wings and a fin: asymmetric enough to tumble, small enough to integrate tightly
-    comps = tuple(replace(c, n_flap=2, n_chord=0, n_torsion=1, parent=None, parent_s=0.0,
+    comps = tuple(replace(c, n_flap=1 if c.name == "fin" else 2, n_chord=0, n_torsion=1, parent=None, parent_s=0.0,
                           root=np.array([-3.0, 0.0, 0.0]) if c.name == "fin" else c.root)
                   for c in spec.components if c.name in ("wing_right", "wing_left", "fin"))
     spec = replace(spec, components=comps)
