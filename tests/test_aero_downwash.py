@@ -41,8 +41,8 @@ def test_datcom_gradient_of_the_transport():
     assert datcom_gradient(7.8, 0.24, np.radians(32.0), 21.8, 1.6, 38.05) == pytest.approx(0.322, abs=1e-3)
 
 
-def _loads(spec, x, p):
-    m = build_model(spec, "qs", apparent_mass=False)
+def _loads(spec, x, p, m=None):
+    m = build_model(spec, "qs", apparent_mass=False) if m is None else m
     u = np.zeros(len(m.controls))
     return np.array(m.functions.loads()(np.zeros(m.layout.n), x, u, np.zeros(m.n_wind), p)).ravel(), m
 
@@ -58,7 +58,7 @@ def test_munk_moment_of_the_closed_fuselage(root):
     x = np.zeros(m.layout.n)
     x[m.layout.groups["V"]] = [U * np.cos(alpha), 0.0, U * np.sin(alpha)]
     p = [rho, 1.0, 9.81, 1.0]
-    a, _ = _loads(with_body, x, p)
+    a, _ = _loads(with_body, x, p, m)
     b, _ = _loads(without, x, p)
     d = a - b
     vol = sum(volume(c.slender_body) for c in with_body.components if c.slender_body is not None)
@@ -81,8 +81,9 @@ def test_switched_off_parts_are_the_model_without_them(root, transport):
     u = 1e-2 * rng.standard_normal(len(m.controls))
     w = rng.standard_normal(m.n_wind)
     on = transport
-    E0, f0 = (np.array(v) for v in m.functions.dae()(x, u, w, [0.46, 1.6, 9.81, 1.0]))
-    E1, f1 = (np.array(v) for v in on.functions.dae()(x, u, w, [0.46, 1.6, 9.81, 1.0]))
+    # f of E xdot = f (functions.dae: -r at xdot = 0), without E's jacobian (not compared)
+    f0, f1 = (-np.array(mm.functions.residual()(np.zeros(mm.layout.n), x, u, w, [0.46, 1.6, 9.81, 1.0]))
+              for mm in (m, on))
     assert not np.allclose(f0, f1)  # the parts act when on
 
 
