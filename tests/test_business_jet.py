@@ -33,7 +33,7 @@ def test_quasi_rigid_modes_over_mach(jet, mach):
     a = float(atmosphere.speed_of_sound(0.0))
     tr = solver.solve(FlightCondition("level", mach * a, 1.225, spec.compressibility.factor(mach)))
     assert tr.converged and tr.residual < 1e-8
-    e = eigen(linearize(model, tr, "QR"))
+    e = eigen(linearize(model, tr, "QR", outputs=False, winds=False))  # the roots only
     names = [m.name for m in classify(e)]
     assert e.values.shape == (12,)
     assert sum(abs(z) < 1e-9 for z in e.values) == 4  # position x, y, z and heading

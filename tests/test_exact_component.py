@@ -124,7 +124,7 @@ def test_axial_frequencies_of_the_extensible_cantilever(root):
     node-lumped mass), the bending frequencies unchanged."""
     EA = 1.0e5
     lin = flexsim.linearize((m := _extensible(root, 40, EA)), clamped_equilibrium(m, Condition(0.0, 0.0, 1.0, 0.0)),
-                            "CW:wing")
+                            "CW:wing", outputs=False, winds=False)
     f = np.sort([r.eigenvalue.imag for r in flexsim.modes(lin) if r.eigenvalue.imag > 0])
     for n in (1, 2):
         e = (2 * n - 1) * np.pi / 2 * np.sqrt(EA / 0.75) / L
@@ -158,7 +158,8 @@ def test_small_deformation_frequencies_of_the_uniform_cantilever(root):
     inertia); chordwise bending (which has the section's rotary inertia about its normal, as the modal beam)
     within 0.1 % of the modal beam's."""
     def freqs(model):
-        lin = flexsim.linearize(model, clamped_equilibrium(model, Condition(0.0, 0.0, 1.0, 0.0)), "CW:wing")
+        lin = flexsim.linearize(model, clamped_equilibrium(model, Condition(0.0, 0.0, 1.0, 0.0)), "CW:wing",
+                                outputs=False, winds=False)
         return np.sort([r.eigenvalue.imag for r in flexsim.modes(lin) if r.eigenvalue.imag > 0])
 
     f = freqs(_model(root, 40))
@@ -230,7 +231,7 @@ def test_an_element_rotating_too_far_is_an_analysis_failure(root):
 
 def _frequencies(model, eq=None):
     eq = eq or clamped_equilibrium(model, Condition(0.0, 0.0, 1.0, 0.0))
-    lin = flexsim.linearize(model, eq, "RA")
+    lin = flexsim.linearize(model, eq, "RA", outputs=False, winds=False)  # the roots only
     return np.sort([r.eigenvalue.imag for r in flexsim.modes(lin) if r.eigenvalue.imag > 0])
 
 

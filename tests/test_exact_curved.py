@@ -195,7 +195,7 @@ def test_quarter_circle_frequencies_match_a_frame_finite_element_model(root):
     frequencies to 1e-6 (two paths: the shapes and the model's own recursion)."""
     R = 2 * L / np.pi
     m = _cantilever(root, 1 / R, 40)
-    lin = flexsim.linearize(m, clamped_equilibrium(m, VACUUM), "CW:wing")
+    lin = flexsim.linearize(m, clamped_equilibrium(m, VACUUM), "CW:wing", outputs=False, winds=False)
     f = np.sort([r.eigenvalue.imag for r in flexsim.modes(lin) if r.eigenvalue.imag > 0])[:6]
     fe, fe_shapes = _frame_fe_quarter_circle(R)
     assert f == pytest.approx(fe, rel=3e-3)

@@ -59,11 +59,16 @@ def test_first_bending_and_torsion_shapes_are_the_analytic_ones(goland):
     np.testing.assert_allclose(np.abs(torsion["twist"]), np.sin(0.5 * np.pi * x), atol=1e-6)
 
 
-def test_mirrored_halves_of_a_symmetric_mode_have_equal_flap_and_twist(root):
+@pytest.fixture(scope="module")
+def business_jet(root):
+    """aircraft/business_jet.toml, quasi-steady strips (the two tests below read it unchanged: one build)."""
+    return build_model(load_aircraft(root / "aircraft" / "business_jet.toml"), "qs")
+
+
+def test_mirrored_halves_of_a_symmetric_mode_have_equal_flap_and_twist(business_jet):
     """Business jet: the symmetric part (P x + x) / 2 of an arbitrary right-wing deflection, P the model's
     mirror operator, gives equal up + flap and nose-up twist on both halves."""
-    spec = load_aircraft(root / "aircraft" / "business_jet.toml")
-    model = build_model(spec, "qs")
+    model = business_jet
     lay = model.layout
     names = [cs.component.name for cs in model.structures]
     right = next(n for n in names if "wing" in n and "right" in n)
@@ -83,11 +88,10 @@ def test_mirrored_halves_of_a_symmetric_mode_have_equal_flap_and_twist(root):
     assert np.max(np.abs(shape[right]["flap"])) > 0.1
 
 
-def test_body_participation_of_a_free_aircraft_mode(root):
+def test_body_participation_of_a_free_aircraft_mode(business_jet):
     """A state vector with pitch theta = 0.02 rad and plunge z_D = -0.3 m (up) a quarter period ahead of a
     unit wing-tip flap deflection: the body participation reports them per unit flap with their phases."""
-    spec = load_aircraft(root / "aircraft" / "business_jet.toml")
-    model = build_model(spec, "qs")
+    model = business_jet
     lay = model.layout
     x = np.zeros(lay.n, complex)
     offset = 0
