@@ -98,7 +98,7 @@ def lift_per_flap(model, q: float, fc: float = 1.0) -> float:
     shear = model.output_names.index("wing.root_shear")
     eq = clamped_equilibrium(model, Condition(SPEED, q / (0.5 * SPEED**2), fc=fc, g=0.0))
     xd = np.zeros_like(eq.x)
-    _, J, Bu, _ = model.functions.dense("lin")(xd, eq.x, eq.u, eq.w, eq.p)
+    _, J, Bu = model.functions.dense("lin_states")(xd, eq.x, eq.u, eq.w, eq.p)  # no wind columns: not read
     _, _, dyx, dyu, _ = model.functions.dense("output_jacobians")(xd, eq.x, eq.u, eq.w, eq.p)
     dx = np.zeros(eq.x.size)
     dx[iq] = -np.linalg.solve(J[np.ix_(iqd, iq)], Bu[iqd, 0])
