@@ -29,7 +29,8 @@ SPEED = 60.0
 def served(tmp_path_factory):
     """The light aircraft (60 panels) at 60 m/s, sea level: a stability step (US, QS), a flutter step by the p
     method at 58 and 60 m/s and a linearize step (US), all with aero_theory = 'dlm'; and its trim and fitted linear
-    model made here directly. About 40 s (one fitted model built per speed and step)."""
+    model made here directly. The fits about each speed share one fitted model per run (model/fitted.py): the
+    module's tests take 18 s of CPU (17.6-19.2 s in three runs; 38-45 s with one fitted model built per speed)."""
     from flexsim.scenario.runner import run as run_scenario
 
     tmp = tmp_path_factory.mktemp("dlmfree")
@@ -188,9 +189,9 @@ def test_elastic_crossing_against_pk(tmp_path):
     """An elastic crossing, the p method on the fitted increment against p-k on the same loaded lattice (flutter
     step, speeds 44 and 44.4 m/s, the crossing interpolated between them): within 1 % in speed and 2 % in frequency,
     inside the fit's error (13 % at its worst). Measured: p 44.1700 m/s, 22.914 rad/s; p-k 44.1666 m/s, 22.923
-    rad/s (+0.008 %, -0.04 %; over 43-47 m/s in 5 speeds the same to 1e-4). About 40 s of CPU: the soft wings' trims at two speeds, a fitted model per speed (its
-    jacobians) and p-k; the crossing needs a wing softer than the shared fixture's, whose elastic modes lie above the
-    grid."""
+    rad/s (+0.008 %, -0.04 %; over 43-47 m/s in 5 speeds the same to 1e-4). The soft wings' trims at the speeds
+    the p method brackets the crossing with, their fits (one fitted model and its jacobians for all of them) and
+    p-k; the crossing needs a wing softer than the shared fixture's, whose elastic modes lie above the grid."""
     from flexsim.scenario.runner import run as run_scenario
 
     (tmp_path / "soft.toml").write_text(_toml(soft_wing_data()))
