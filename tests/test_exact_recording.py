@@ -54,9 +54,10 @@ def test_recording_of_a_bent_exact_wing_draws_its_exact_deformation(bent, tmp_pa
     recorded at every sample: the recorded nodes are beam_nodes(x) at every frame, the recorded elastic axis
     passes through them, and the tip is where the exact beam puts it, 0.56 m inboard of the span the
     linearized geometry (a + B q) keeps; the leading and trailing edges 0.5 m fore and aft of it (flap bending
-    turns the sections about the chord). The march at rtol 1e-5 (CVODES, 7.5 s of CPU against 19 s at its default
-    1e-8): what is checked is the recording of the run's own states, and its nodes differ from the default's by
-    8e-8 m (the checks' tolerances: 2e-6 m, float32 in the file; 1e-3 m)."""
+    turns the sections about the chord). The march at rtol 1e-5, atol 1e-7 (CVODES; the test 15.6 -> 13.9 s of
+    CPU against the default 1e-8, 1e-9): what is checked is the recording of the run's own states, and its nodes
+    differ from a march at rtol 1e-8, atol 1e-10 by 8e-8 m (the checks' tolerances: 2e-6 m, float32 in the file;
+    1e-3 m)."""
     model, eq = bent
     lay = model.layout
     free = np.concatenate([lay.groups["q"], lay.groups["qd"]])
