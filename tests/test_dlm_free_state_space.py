@@ -16,7 +16,7 @@ from flexsim.equilibrium.conditions import FlightCondition
 from flexsim.equilibrium.free_flight import TrimSolver
 from flexsim.linear.frequency import frequency_domain
 from flexsim.model.build import build_model
-from flexsim.model.linearize import increment_linearize, linearize
+from flexsim.model.linearize import full_linear_model, increment_linearize, linearize
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_dlm_loaded import _toml  # noqa: E402
@@ -29,7 +29,8 @@ SPEED = 60.0
 def served(tmp_path_factory):
     """The light aircraft (60 panels) at 60 m/s, sea level: a stability step (US, QS), a flutter step by the p
     method at 58 and 60 m/s and a linearize step (US), all with aero_theory = 'dlm'; and its trim and fitted linear
-    model made here directly. About 40 s (one fitted model built per speed and step)."""
+    model made here directly. The fits about each speed share one fitted model per run (model/fitted.py): the
+    module's tests take 18 s of CPU (17.6-19.2 s in three runs; 38-45 s with one fitted model built per speed)."""
     from flexsim.scenario.runner import run as run_scenario
 
     tmp = tmp_path_factory.mktemp("dlmfree")
@@ -64,7 +65,7 @@ at_speeds = [{SPEED}]
     model = build_model(small_aircraft(), theory="dlm")
     tr = TrimSolver(model, "flexible").solve(FlightCondition("level", SPEED, RHO, altitude=0.0))
     assert tr.converged, tr.status
-    return res, tmp / "run", model, tr, increment_linearize(model, tr, "UA", outputs=False)
+    return res, tmp / "run", model, tr, increment_linearize(model, tr, "UA", outputs=False, winds=False)
 
 
 def _closest(w, targets):
@@ -119,6 +120,30 @@ def test_flight_modes_against_pk_on_the_loaded_lattice(served):
         assert abs(pk - w[j]) < 1e-2 * abs(pk), (w[j], pk)
 
 
+def test_the_fits_about_the_trims_share_one_model(served):
+    """The models of the increment's fits about the trims of one aircraft are one model's expressions with the fit's
+    numbers in p (model/fitted.py): the model of the fit at 58 m/s, taken from the one built for the fit at 60 m/s
+    (the fixture's), shares its functions and is the model built for that fit alone: residual and linear model
+    equal to 1e-12 of their size."""
+    from flexsim.model.linearize import fitted_part_model
+
+    _, _, model, tr, _ = served
+    shared = fitted_part_model(model, tr)[0]
+    tr58 = TrimSolver(model, "flexible").solve(FlightCondition("level", 58.0, RHO, altitude=0.0))
+    fm, feq, fit = fitted_part_model(model, tr58)
+    assert fm.functions is shared.functions and not np.array_equal(fit.x_trim, shared.aero_parts[0].fit.x_trim)
+    alone = build_model(model.spec, theory="dlm", fit=fit)
+    assert alone.functions is not fm.functions
+    rng = np.random.default_rng(0)
+    args = (rng.normal(size=feq.x.size), feq.x + 1e-2 * rng.normal(size=feq.x.size), feq.u, feq.w + 0.1, feq.p)
+    r, r0 = (np.asarray(m.functions.residual()(*args)) for m in (fm, alone))
+    assert np.abs(r - r0).max() <= 1e-12 * np.abs(r0).max()
+    a, b = (full_linear_model(m, feq, outputs=False, winds=False) for m in (fm, alone))
+    for name in ("E", "J", "B_u"):
+        x, x0 = getattr(a, name), getattr(b, name)
+        assert np.abs(x - x0).max() <= 1e-12 * np.abs(x0).max(), name
+
+
 def test_quasi_steady_stays_the_vortex_lattices(served):
     """aero = 'QS' on the loaded form: no fit, the vortex lattice's quasi-steady model (its eigenvalues, 1e-9)."""
     res, _, model, tr, _ = served
@@ -164,9 +189,9 @@ def test_elastic_crossing_against_pk(tmp_path):
     """An elastic crossing, the p method on the fitted increment against p-k on the same loaded lattice (flutter
     step, speeds 44 and 44.4 m/s, the crossing interpolated between them): within 1 % in speed and 2 % in frequency,
     inside the fit's error (13 % at its worst). Measured: p 44.1700 m/s, 22.914 rad/s; p-k 44.1666 m/s, 22.923
-    rad/s (+0.008 %, -0.04 %; over 43-47 m/s in 5 speeds the same to 1e-4). About 40 s of CPU: the soft wings' trims at two speeds, a fitted model per speed (its
-    jacobians) and p-k; the crossing needs a wing softer than the shared fixture's, whose elastic modes lie above the
-    grid."""
+    rad/s (+0.008 %, -0.04 %; over 43-47 m/s in 5 speeds the same to 1e-4). The soft wings' trims at the speeds
+    the p method brackets the crossing with, their fits (one fitted model and its jacobians for all of them) and
+    p-k; the crossing needs a wing softer than the shared fixture's, whose elastic modes lie above the grid."""
     from flexsim.scenario.runner import run as run_scenario
 
     (tmp_path / "soft.toml").write_text(_toml(soft_wing_data()))
