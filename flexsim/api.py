@@ -95,6 +95,9 @@ def time_run(model, equilibrium, t_end: float, dt: float = 0.01, disturbances=()
     ``inputs`` (ControlInput): the nonlinear model by exponential time differencing, or its linear model."""
     from .model.linearize import full_linear_model
     from .simulate.inputs import InputSet
+    from .spec.limits import check_followed
+
+    check_followed(model.spec, "time", "time_run")  # exact beams above the frequencies flexsim follows
     from .simulate.linear_run import LinearSimulator, strip_wind_along_trim, wind_at_origin
     from .simulate.nonlinear import NonlinearSimulator
 

@@ -185,19 +185,48 @@ def test_a_nul_byte_in_a_path_of_the_api(small, tmp_path):
 
 # ---------------------------------------------------------------- exact beams
 
-def test_a_fine_exact_mesh_is_blamed_on_its_element_mode():
-    """The HALE wing at 150 elements: refused because its highest clamped frequency (1.74e6 Hz) is the mode of its
-    0.107 m elements, with an n_elements that passes (checked by loading it); a beam too stiff for any mesh
-    still blames its stiffness and mass."""
+def test_a_fine_exact_mesh_is_blamed_on_its_element_mode(tmp_path):
+    """The HALE wing at 150 elements: its highest clamped frequency (1.74e6 Hz) is the mode of its 0.107 m
+    elements, above the 1e6 Hz flexsim follows, with an n_elements that passes (checked by loading it). Loaded with
+    that said (a warning), since trims and static equilibria do not follow the modes; refused, with the same
+    words, by a step that follows every mode (a modes step: exit 2 before anything is built), a static step
+    taking it. A beam too stiff for any mesh is still refused when loaded, blaming its stiffness and mass."""
     path = ROOT / "aircraft" / "hale_wing.toml"
-    with pytest.raises(SpecError) as e:
-        flexsim.load_aircraft(path, {"component.wing.n_elements": 150})
-    text = str(e.value)
+    spec = flexsim.load_aircraft(path, {"component.wing.n_elements": 150})
+    (text,) = [w for w in spec.warnings if "highest clamped natural frequency" in w]
     assert "highest clamped natural frequency, 1.74e+06 Hz, is above the 1e+06 Hz" in text, text
     assert "the mode of its 150 elements of 0.107 m" in text and "stiffness" not in text, text
     n = int(re.search(r"use fewer elements \(n_elements = (\d+) gives", text).group(1))
     assert 100 <= n < 150  # 120 elements pass (1e6 Hz is reached between 124 and 125)
-    flexsim.load_aircraft(path, {"component.wing.n_elements": n})
+    assert not flexsim.load_aircraft(path, {"component.wing.n_elements": n}).fine_meshes
+    scenario = tmp_path / "fine.toml"
+    scenario.write_text(f"""title = "fine mesh"
+aircraft = "{path.as_posix()}"
+
+[[step]]
+kind = "static"
+label = "tip load"
+case = "CW:wing"
+load_scale = [0.0, 20.0]
+overrides = {{"component.wing.n_elements" = 150}}
+
+[[step]]
+kind = "modes"
+label = "frequencies"
+case = "CW:wing"
+aero = ["QS"]
+at_speeds = [20.0]
+density = 0.0889
+n_modes = 6
+overrides = {{"component.wing.n_elements" = 150}}
+""")
+    from flexsim.scenario.loading import load_scenario
+
+    with pytest.raises(SpecError) as e:
+        load_scenario(scenario)
+    step = str(e.value)
+    assert "step 'frequencies': a modes step follows every mode" in step and text.split(": the analyses")[0] in step
+    load_scenario(scenario, steps=["tip load"])  # the static step alone takes it
     stiff = {f"component.wing.station.{j}.{k}": v for j in (1, 2) for k, v in (("EI_flap", 1e14), ("m", 1e-6),
                                                                                ("I_theta", 1e-6))}
     with pytest.raises(SpecError, match="check the stiffness and mass per length"):

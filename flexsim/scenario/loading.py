@@ -11,7 +11,7 @@ from pydantic import ValidationError
 from ..errors import SpecError
 from ..linear.views import View
 from ..spec import AircraftSpec, load_aircraft, typical_section
-from ..spec.limits import check_states
+from ..spec.limits import check_followed, check_states
 from ..spec.load import describe_error, read_toml
 from .aero import step_aero
 from .schema import TYPE_TAGS, ScenarioFile, SectionTable, step_kind_names
@@ -142,6 +142,7 @@ def check_step(st, spec: AircraftSpec, where: str) -> None:
             raise SpecError(f"{where}: a correction step with aero_theory = 'dlm' needs a [compressibility] model in "
                             "the aircraft file (with 'none' the lattice is incompressible, M = 0, at every speed)")
         raise SpecError(f"{where}: a correction step needs a [compressibility] table in the aircraft file")
+    check_followed(spec, st.kind, where)  # exact beams above the frequencies flexsim follows (spec/limits.py)
     n_q = sum(c.n_dof for c in spec.components)
     n_strips = sum(c.n_strips for c in spec.components)
     lag = max((step_aero(a).lag_states_per_strip(st) for a in getattr(st, "aero", [])), default=0)

@@ -2,9 +2,16 @@
 (a positive definite mass matrix, finite natural frequencies in a computable range, a state count a run can
 hold) is an error when it fails, and values outside the range of real aircraft that are legal but suspect are
 warnings (README "Limits"). Run on every aircraft that is loaded, so ``flexsim check`` and ``flexsim run`` reject
-the same files."""
+the same files.
+
+One limit is an analysis's, not the file's: an exact beam's highest clamped natural frequency is the mode of its
+shortest elements and grows with their number; above MAX_FREQUENCY_HZ such a beam is accepted when loaded (a
+warning, and a FineMesh on the spec: trims and static equilibria do not follow the modes) and refused by the steps
+that follow every mode (FOLLOWING_STEPS, ``check_followed``: exit 2 before anything runs)."""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -12,6 +19,9 @@ from ..errors import SpecError
 from .schema import MAX_ELEMENT_ROTATION
 
 MIN_FREQUENCY_HZ, MAX_FREQUENCY_HZ = 1e-4, 1e6  # clamped natural frequencies flexsim can follow
+# the scenario steps whose answers follow every mode of the linear model (its whole spectrum: modes, stability,
+# flutter, a correction's sweeps, an exported state space) or march every state in time (time runs, loads envelopes)
+FOLLOWING_STEPS = ("modes", "stability", "flutter", "correction", "linearize", "time", "loads")
 MAX_STATES = 4000  # states of a model: 12 rigid, 2 per elastic coordinate, lag states per strip
 SUSPECT = {  # (low, high) of real aircraft; outside: a warning
     "m": (0.05, 3e4),  # kg/m
@@ -23,11 +33,40 @@ SUSPECT = {  # (low, high) of real aircraft; outside: a warning
 }
 
 
-def check_aircraft(spec, source) -> tuple[str, ...]:
-    """Errors (SpecError naming the file and component) and the warnings of a converted aircraft."""
+@dataclass(frozen=True)
+class FineMesh:
+    """An exact beam whose highest clamped natural frequency is above MAX_FREQUENCY_HZ because of its elements
+    (fewer elements bring it within): loadable, refused by the analyses that follow every mode (check_followed)."""
+
+    where: str  # the file and component
+    highest_hz: float
+    n_elements: int
+    element_length: float  # m
+    passing_elements: int  # the most elements found to pass
+    passing_hz: float  # their highest clamped frequency
+
+    def text(self) -> str:
+        return (f"{self.where}: its highest clamped natural frequency, {self.highest_hz:.3g} Hz, is above the "
+                f"{MAX_FREQUENCY_HZ:g} Hz flexsim can follow: it is the mode of its {self.n_elements} elements of "
+                f"{self.element_length:.3g} m, which grows with their number; use fewer elements (n_elements = "
+                f"{self.passing_elements} gives {self.passing_hz:.3g} Hz)")
+
+
+def check_followed(spec, kind: str, where: str) -> None:
+    """SpecError if a step of ``kind`` (one of FOLLOWING_STEPS: it follows every mode) takes an aircraft with an exact
+    beam above MAX_FREQUENCY_HZ (``spec.fine_meshes``); trims and static steps take it."""
+    if kind in FOLLOWING_STEPS and spec.fine_meshes:
+        raise SpecError(f"{where}: a {kind} step follows every mode: {spec.fine_meshes[0].text()} (trim and static "
+                        "steps take it)")
+
+
+def check_aircraft(spec, source) -> tuple[tuple[str, ...], tuple[FineMesh, ...]]:
+    """Errors (SpecError naming the file and component), the warnings of a converted aircraft and its exact beams
+    above MAX_FREQUENCY_HZ by their elements (FineMesh: a warning too)."""
     from ..structure.assembly import build_component
 
     warnings: list[str] = []
+    fine: list[FineMesh] = []
     # counted from the file before any structure is built (a component of many elements takes long to build)
     check_states(sum(c.n_dof for c in spec.components), sum(c.n_strips for c in spec.components), 2, source)
     for c in spec.components:
@@ -72,9 +111,14 @@ def check_aircraft(spec, source) -> tuple[str, ...]:
         w2 = np.linalg.eigvalsh(0.5 * (Li @ K @ Li.T + (Li @ K @ Li.T).T))
         f = np.sqrt(np.maximum(w2, 0.0)) / (2 * np.pi)
         if c.shapes != "rigid" or np.any(w2 > 0):
+            mesh = None
             if c.exact and np.all(np.isfinite(f)) and f.min() >= MIN_FREQUENCY_HZ and f.max() > MAX_FREQUENCY_HZ:
-                _too_fine(c, spec, f.max(), where)
-            if not np.all(np.isfinite(f)) or f.min() < MIN_FREQUENCY_HZ or f.max() > MAX_FREQUENCY_HZ:
+                mesh = _too_fine(c, spec, f.max(), where)
+            if mesh is not None:
+                fine.append(mesh)
+                warnings.append(mesh.text() + ": the analyses that follow every mode (" + ", ".join(FOLLOWING_STEPS)
+                                + " steps) refuse it; trims and static steps take it")
+            elif not np.all(np.isfinite(f)) or f.min() < MIN_FREQUENCY_HZ or f.max() > MAX_FREQUENCY_HZ:
                 raise SpecError(f"{where}: clamped natural frequencies {f.min():.3g} to {f.max():.3g} Hz are outside "
                                 f"what flexsim can follow ({MIN_FREQUENCY_HZ:g} to {MAX_FREQUENCY_HZ:g} Hz): check "
                                 "the stiffness and mass per length")
@@ -82,7 +126,7 @@ def check_aircraft(spec, source) -> tuple[str, ...]:
             if not lo <= f.min() <= hi:
                 warnings.append(f"{where}: first clamped frequency {f.min():.3g} Hz is outside {lo:g}-{hi:g} Hz "
                                 "(real aircraft)")
-    return tuple(warnings)
+    return tuple(warnings), tuple(fine)
 
 
 def _highest_frequency(c, spec) -> float:
@@ -92,10 +136,10 @@ def _highest_frequency(c, spec) -> float:
     return float(clamped_frequencies(build_component(c, spec)).max() / (2 * np.pi))
 
 
-def _too_fine(c, spec, f_max: float, where: str) -> None:
+def _too_fine(c, spec, f_max: float, where: str) -> FineMesh | None:
     """An exact beam whose highest clamped frequency is above MAX_FREQUENCY_HZ: if fewer elements bring it within
-    (the highest mode is then that of its shortest elements, and grows with their number), SpecError saying so and
-    the most elements found to pass; else nothing (the stiffness and mass are the cause: the caller says so).
+    (the highest mode is then that of its shortest elements, and grows with their number), the FineMesh saying so
+    with the most elements found to pass; else None (the stiffness and mass are the cause: the caller says so).
     A few builds with fewer elements (one for a curved beam, which takes far longer to build), each guess from a
     power law in the number of elements fitted through the nearest two tried; the fewest elements tried are the
     fewest the initial curvature allows (schema.py)."""
@@ -105,10 +149,10 @@ def _too_fine(c, spec, f_max: float, where: str) -> None:
     lo = max(2, int(np.ceil(2 * kappa * c.length / MAX_ELEMENT_ROTATION)))
     hi, f_hi = c.n_elements, f_max
     if hi <= lo:
-        return
+        return None
     f_lo = _highest_frequency(replace(c, n_elements=lo), spec)
     if not f_lo <= MAX_FREQUENCY_HZ:
-        return
+        return None
     for _ in range(1 if kappa > 0 else 4):  # lo passes, hi does not
         if hi - lo <= 1:
             break
@@ -120,10 +164,7 @@ def _too_fine(c, spec, f_max: float, where: str) -> None:
             lo, f_lo = n, f_n
         else:
             hi, f_hi = n, f_n
-    raise SpecError(f"{where}: its highest clamped natural frequency, {f_max:.3g} Hz, is above the "
-                    f"{MAX_FREQUENCY_HZ:g} Hz flexsim can follow: it is the mode of its {c.n_elements} elements of "
-                    f"{c.length / c.n_elements:.3g} m, which grows with their number; use fewer elements "
-                    f"(n_elements = {lo} gives {f_lo:.3g} Hz)")
+    return FineMesh(where, float(f_max), c.n_elements, c.length / c.n_elements, lo, float(f_lo))
 
 
 CROSSING_FRACTION = 0.25  # of an element's length: closer than this, two parts of an unloaded beam touch

@@ -124,7 +124,8 @@ def aircraft_from_dict(data: dict, source: str | Path) -> AircraftSpec:
     f = validate(AircraftFile, data, source)
     spec = _to_spec(f, Path(source))
     unused = tuple(f"{source}: component {c.name!r}: {w}" for c in f.component for w in c.unused())
-    return replace(spec, warnings=unused + check_aircraft(spec, source))
+    warnings, fine = check_aircraft(spec, source)
+    return replace(spec, warnings=unused + warnings, fine_meshes=fine)
 
 
 def validate(root: type[BaseModel], data: dict, source: str | Path):

@@ -300,6 +300,9 @@ class AircraftSpec:
     source: Path | None = None
     description: str = ""
     warnings: tuple[str, ...] = ()  # legal but outside the range of real aircraft (spec/limits.py)
+    # exact beams whose highest clamped frequency is above what flexsim follows by their elements (limits.FineMesh):
+    # loadable, refused by the analyses that follow every mode (limits.check_followed)
+    fine_meshes: tuple = field(default=(), compare=False, hash=False)
     # the file values that made it (path -> value, as load_aircraft took them): a variant is the file with more
     overrides: tuple = field(default=(), compare=False, hash=False)
 
