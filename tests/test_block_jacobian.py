@@ -5,7 +5,8 @@ rates, gusts, controls), for the clamped HALE wing (10 elements, 16 strips, tip 
 3-element exact wings (body coupling; modal boom and tails on the body), an exact beam riding on an exact parent
 (tests/data/exact_split_cantilever.toml: the child's root on the parent's exact section, its root resultant a load
 of the parent's recursion) and on a modal parent. (The block function's linear growth with the elements:
-tests/test_exact_growth.py.)"""
+tests/test_exact_growth.py.) Without the winds' columns (lin_states) the other three are the same numbers, bit for
+bit."""
 
 import numpy as np
 import pytest
@@ -38,6 +39,8 @@ def _assert_equal(m, args):
             scale = np.abs(a).max()
             assert scale > 0, name
             assert np.abs(a - b).max() <= 1e-9 * scale, (name, np.abs(a - b).max() / scale)
+    states = m.functions.lin_from_blocks()(*args, winds=False)  # without the winds' columns: the same numbers
+    assert len(states) == 3 and all(np.array_equal(a, b) for a, b in zip(states, got[:3]))
 
 
 def _wing(root, n):

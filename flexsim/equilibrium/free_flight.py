@@ -124,8 +124,9 @@ class TrimSolver:
         from ..model.evaluate import DenseFunction
 
         self._resid = DenseFunction(ca.Function("resid", [z, par], [dyn, kin]))  # numpy in, numpy out
-        if self._chain_rule:
-            self._kin = ca.Function("trim_kin", [z, par], [ca.jacobian(kin, z)])
+        if self._chain_rule:  # numpy in and out (a CasADi matrix's conversion cost more than its evaluation)
+            self._xd = DenseFunction(self._xd)
+            self._kin = DenseFunction(ca.Function("trim_kin", [z, par], [ca.jacobian(kin, z)]))
         self._mass = float(np.array(model.functions.kinetic()(np.zeros(model.n_x))[1])[0, 0])
         self._jac = None
         self._form = False  # the form of IPOPT's problem the conditions solved so far took (least squares?)
@@ -305,14 +306,14 @@ class TrimSolver:
         (E dxd/dx - J)[rows], d dyn/du = -Bu[rows] (models with exact beams)."""
         lay, nu = self.model.layout, len(self.model.controls)
         x, u = z[: lay.n], z[lay.n : lay.n + nu]
-        xd, dxd = (np.array(a) for a in self._xd(x))
+        xd, dxd = self._xd(x)
         E, J, Bu = self.model.functions.dense("lin_states")(xd.ravel(), x, u, np.zeros(self.model.n_wind),
                                                           par[0:self.n_p])
         dyn, kin = (a.ravel() for a in self._resid(z, par))
         jac = np.zeros((self.n_dyn + self.kin_n, self.n_z))
         jac[: self.n_dyn, : lay.n] = (E @ dxd - J)[self.rows]
         jac[: self.n_dyn, lay.n : lay.n + nu] = -Bu[self.rows]
-        jac[self.n_dyn :] = np.array(self._kin(z, par))
+        jac[self.n_dyn :] = self._kin(z, par)[0]
         return dyn, kin, jac
 
     def _rigid_start(self, z0, lb, ub, par, sc, kin_scale):

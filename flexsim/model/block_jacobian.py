@@ -164,28 +164,34 @@ class BlockJacobian:
         row, colind, shape = self._pattern[i]
         return sp.csc_matrix((self._data[i], row, colind), shape=shape)
 
-    def __call__(self, *args):
+    def __call__(self, *args, winds: bool = True):
+        """(E, J, Bu, Bw); ``winds`` False: (E, J, Bu), the winds' columns never formed (each column of the
+        products is its own sum, so the others are the same numbers)."""
         for dst, a in zip(self._in, args):
             dst[:] = np.asarray(a, dtype=float).ravel()
         self._trig()
         Bv, Bz, Dv, Dz = (self._matrix(i) for i in range(4))
+        n_xd, n_x, n_u, n_w = self.sizes
+        a, b, c = n_xd, n_xd + n_x, n_xd + n_x + n_u
+        if not winds:
+            Bv, Dv = Bv[:, :c], Dv[:, :c]
         R = Bv.toarray()
-        rows, cols = self._rows, self._cols
+        rows, cols = self._rows, self._cols if winds else self._cols[self._cols < c]
         if rows.size and cols.size:
             d = self._data[3]
             self._buffer[:] = d if self._perm is None else d[self._perm]
             if self._forward:  # X = dz/dv on the columns the cuts read: X = d_v + d_z X, level by level
                 X = Dv[:, cols].toarray(order="C")  # C order: each level's rows a view
-                for a, b, m in self._steps:
-                    X[a:b] += m @ X
+                for lo, hi, m in self._steps:
+                    X[lo:hi] += m @ X
                 R[:, cols] += Bz @ X
             else:  # adjoint: W = dr/dz on the rows that read cuts, W^T = B_z^T + d_z^T W^T
                 WT = Bz.tocsr()[rows].T.toarray(order="C")
-                for a, b, m in self._steps:
-                    WT[a:b] += m @ WT
+                for lo, hi, m in self._steps:
+                    WT[lo:hi] += m @ WT
                 R[rows] += (Dv.T.tocsr() @ WT).T
-        n_xd, n_x, n_u, n_w = self.sizes
-        a, b, c = n_xd, n_xd + n_x, n_xd + n_x + n_u
+        if not winds:
+            return R[:, :a], -R[:, a:b], -R[:, b:c]
         return R[:, :a], -R[:, a:b], -R[:, b:c], -R[:, c:c + n_w]
 
 

@@ -93,6 +93,7 @@ class Model:
     placement: Placement | None = None
     placement_values: np.ndarray = field(default_factory=lambda: np.zeros(0))
     _range_checks: list | None = field(default=None, init=False, repr=False)
+    views: dict = field(default_factory=dict, init=False, repr=False)  # linearize.model_view's, by view
 
     def range_checks(self) -> list:
         """(coordinate columns, RangeCheck) of each component with coordinates: its structure part's range

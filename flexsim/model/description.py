@@ -52,7 +52,7 @@ def deformed_component_shapes(model, x: np.ndarray, n: int = 21) -> tuple[Compon
                    for d in ((0.0, 0.0, 0.0), (0.0, 1.0, 0.0), (0.0, 0.0, 1.0)))
     if not points:
         return model.description.shapes
-    r, J = (np.asarray(a) for a in model.functions.section_point_jacobians(points)(x))
+    r, J = model.functions.dense_section_point_jacobians(points)(x)
     r = r.T.reshape(len(exact), n, 3, 3)  # component, station, offset (axis, e2, e3), body axes
     J = J.reshape(len(exact), n, 3, 3, -1)
     out = dict(base)

@@ -62,7 +62,7 @@ class ModelFunctions:
 
         if name in ("lin", "lin_states") and self._sym.blocks is not None:
             blocks = self.lin_from_blocks()
-            return blocks if name == "lin" else (lambda *args: blocks(*args)[:3])
+            return blocks if name == "lin" else (lambda *args: blocks(*args, winds=False))
         if name == "lin":  # its two parts, each built when first asked for (lin_states, lin_winds)
             if "lin" not in self._dense:
                 states, winds = self.dense("lin_states"), self.dense("lin_winds")
@@ -257,6 +257,17 @@ class ModelFunctions:
             Jx = ca.jacobian(ca.vec(r), x)
             return ca.Function("section_point_jacobians", [x], [r, Jx[:, q.tolist()]], ["x"], ["r", "dr_dq"])
         return self._get(key, make)
+
+    def dense_section_point_jacobians(self, points: tuple):
+        """section_point_jacobians(points) evaluated into dense numpy arrays (evaluate.DenseFunction), made once per
+        set of points (a linear model about a deformed state takes them at every linearization)."""
+        from .evaluate import DenseFunction
+
+        points = tuple((str(n), float(s), tuple(float(d) for d in delta)) for n, s, delta in points)
+        key = ("section_point_jacobians", points)
+        if key not in self._dense:
+            self._dense[key] = DenseFunction(self.section_point_jacobians(points))
+        return self._dense[key]
 
     def _section_points(self, points: tuple):
         from ..structure.points import PointMap

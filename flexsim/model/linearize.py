@@ -129,7 +129,7 @@ def linearize(model: Model, eq, view: View | str | ViewStructure = "UA", *, outp
     OperatingPoint) in ``view``; ``outputs``: with the output matrices; ``circulatory``: with the aerodynamic
     parts' couplings for p-k and V-g (quasi-steady models only); ``winds``: with the strip winds' input columns
     (full_linear_model)."""
-    vs = view if isinstance(view, ViewStructure) else view_structure(model.description, View.parse(view))
+    vs = view if isinstance(view, ViewStructure) else model_view(model, View.parse(view))
     point = eq if isinstance(eq, OperatingPoint) else operating_point(model, eq)
     check_state(model, point.x)  # exact beams' element rotations, modal deflections (model/validity.py)
     lin = restrict(full_linear_model(model, point, outputs=outputs, circulatory=circulatory, winds=winds),
@@ -137,6 +137,15 @@ def linearize(model: Model, eq, view: View | str | ViewStructure = "UA", *, outp
     if not (np.all(np.isfinite(lin.E)) and np.all(np.isfinite(lin.J))):
         raise AnalysisError(f"the linear model of {vs.view} at V = {lin.point.speed:.6g} m/s is not finite")
     return lin
+
+
+def model_view(model: Model, view: View) -> ViewStructure:
+    """view_structure of the model's description, made once per model and view (its mirror blocks cost tens of
+    milliseconds on a model of a thousand states)."""
+    held = model.views.get(view)
+    if held is None or held[0] is not model.description:
+        held = model.views[view] = (model.description, view_structure(model.description, view))
+    return held[1]
 
 
 def needs_fit(model: Model) -> bool:

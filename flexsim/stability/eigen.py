@@ -2,7 +2,10 @@
 
 With a mirror operator on the model's coordinates and a decoupled state matrix, the symmetric and
 antisymmetric blocks are solved apart, so that degenerate pairs (the two wings of a clamped aircraft) come out
-as clean symmetric and antisymmetric modes.
+as clean symmetric and antisymmetric modes. Where the state matrix A = E^-1 J fails the test only by the rounding
+of its own solve (fine exact beams, whose E spans many decades: the flying wing with 45 elements per wing, 1.5-1.9e-9
+of A's largest entry where E and J decouple to 1e-17 of theirs), the blocks are taken from the pencil's blocks,
+A_s = E_ss^-1 J_ss and A_a = E_aa^-1 J_aa: the same state matrix without the solve's rounding across the blocks.
 """
 
 from __future__ import annotations
@@ -43,8 +46,12 @@ class Eigen:
         return Eigen(self.values[perm], self.vectors[:, perm], self.linear, w)
 
 
+DECOUPLED = 1e-9  # the sym-anti blocks of a matrix below this fraction of its largest entry: decoupled
+
+
 def eigen(lin: LinearModel, A: np.ndarray | None = None) -> Eigen:
     """Eigenpairs of the linear model's state matrix (or of ``A`` on its coordinates)."""
+    given = A is not None
     A = lin.state_matrix() if A is None else A
     if not np.all(np.isfinite(A)):
         raise AnalysisError(f"state matrix of {lin.view} at V = {lin.speed:.6g} m/s is not finite")
@@ -52,9 +59,15 @@ def eigen(lin: LinearModel, A: np.ndarray | None = None) -> Eigen:
     if blocks is not None:
         ns = blocks.sym.shape[1]
         T = blocks.basis
-        At = (T.T @ (T.T @ A).T).T  # T^T A T, T sparse
-        scale = np.abs(At).max(initial=0.0)
-        if np.abs(At[ns:, :ns]).max(initial=0) <= 1e-9 * scale and np.abs(At[:ns, ns:]).max(initial=0) <= 1e-9 * scale:
+        At = _projected(T, A)
+        if not _decoupled(At, ns) and not given:  # (the module docstring): the pencil's blocks
+            Et, Jt = _projected(T, lin.E), _projected(T, lin.J)
+            if _decoupled(Et, ns) and _decoupled(Jt, ns):
+                with linear_algebra(f"the state matrix of {lin.view} at V = {lin.speed:.6g} m/s (E singular)"):
+                    At = np.zeros_like(At)
+                    At[:ns, :ns] = np.linalg.solve(Et[:ns, :ns], Jt[:ns, :ns]) if ns else At[:0, :0]
+                    At[ns:, ns:] = np.linalg.solve(Et[ns:, ns:], Jt[ns:, ns:]) if ns < At.shape[0] else At[:0, :0]
+        if _decoupled(At, ns):
             with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
                 ws, vs = sla.eig(At[:ns, :ns]) if ns else (np.zeros(0), np.zeros((0, 0)))
                 wa, va = sla.eig(At[ns:, ns:]) if ns < At.shape[0] else (np.zeros(0), np.zeros((0, 0)))
@@ -64,6 +77,17 @@ def eigen(lin: LinearModel, A: np.ndarray | None = None) -> Eigen:
     with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
         w, v = sla.eig(A)
     return _sorted(w, v, lin)
+
+
+def _projected(T, M: np.ndarray) -> np.ndarray:
+    """T^T M T (T sparse)."""
+    return (T.T @ (T.T @ M).T).T
+
+
+def _decoupled(M: np.ndarray, ns: int) -> bool:
+    """Whether M's sym-anti blocks (the first ns coordinates against the rest) are below DECOUPLED of its scale."""
+    scale = DECOUPLED * np.abs(M).max(initial=0.0)
+    return np.abs(M[ns:, :ns]).max(initial=0) <= scale and np.abs(M[:ns, ns:]).max(initial=0) <= scale
 
 
 def _sorted(w, v, lin) -> Eigen:
