@@ -178,3 +178,31 @@ def test_state_groups_partition_every_view(jones, view):
     if view == "CW:wing_right":
         assert g.elastic["wing_right"].size == 2 * jones.component_structure("wing_right").n
         assert all(v.size == 0 for c, v in g.elastic.items() if c != "wing_right")
+
+
+def test_a_state_matrix_coupled_by_its_solve_alone_is_solved_by_the_pencils_blocks(jones, monkeypatch):
+    """eigen.py's pencil path (fine exact beams, whose A = E^-1 J fails the 1e-9 decoupling test by the solve's
+    rounding alone while E and J decouple): A given a sym-anti coupling of 3e-9 of its largest entry, E and J left
+    decoupled, gives the blocks of E and J, so the decoupled model's eigenvalues (to 1e-12 of the largest) and
+    modes that are each symmetric or antisymmetric, where the coupled A would mix them."""
+    from flexsim.linear.model import LinearModel
+    from flexsim.stability import eigen as eigen_module
+
+    lin = linearize(jones, trim(jones, LEVEL, "flexible"), "UA")
+    clean = eigen(lin)
+    T, ns = lin.mirror_blocks.basis, lin.mirror_blocks.sym.shape[1]
+    A = lin.state_matrix()
+    D = np.zeros_like(A)
+    rng = np.random.default_rng(0)
+    D[ns:, :ns] = rng.standard_normal((A.shape[0] - ns, ns))
+    D[:ns, ns:] = rng.standard_normal((ns, A.shape[0] - ns))
+    coupled = A + 3e-9 * np.abs(A).max() * np.asarray(T @ (T @ D.T).T)  # T D T^T
+    assert not eigen_module._decoupled(eigen_module._projected(T, coupled), ns)
+    monkeypatch.setattr(LinearModel, "state_matrix", lambda self: coupled)
+    e = eigen(lin)
+    scale = np.abs(clean.values).max()
+    assert np.abs(np.sort_complex(e.values) - np.sort_complex(clean.values)).max() <= 1e-12 * scale
+    Vs, Va = symmetric_blocks(jones.description.mirror)
+    full = e.full_vectors()
+    s, a = np.linalg.norm(Vs.T @ full, axis=0), np.linalg.norm(Va.T @ full, axis=0)
+    assert np.all(np.minimum(s, a) <= 1e-12 * np.maximum(s, a))
