@@ -21,14 +21,26 @@ FIGURE_PROCESS_TESTS = {"test_figures", "test_interrupts"}
 BYTECODE = "FLEXSIM_TEST_BYTECODE"  # the session's bytecode folder for the tests' child processes
 
 
+# The reference studies' groups (-m reference), the costliest first, by the CPU of each group in a process of its
+# own (README, "Run the test suite"). pytest-xdist hands the groups to its workers one at a time as each frees up;
+# taken longest first, the two workers finish together (its own order, most tests first, left the 57 s of the
+# one-test test_flying_wing_centre to the end).
+LONGEST_FIRST = ("test_tuzcu", "test_flying_wing", "test_flying_wing_exact", "test_flying_wing_centre", "test_steele",
+                 "test_exact_business_jet", "test_nguyen", "test_hale_wing", "test_hale_aircraft")
+
+
 def pytest_configure(config):
-    """Where the environment forbids writing bytecode (PYTHONDONTWRITEBYTECODE, as on some machines), every
+    """Under ``--dist loadgroup`` the groups are sent in the order pytest_collection_modifyitems leaves them in
+    (pytest-xdist's --no-loadscope-reorder), not re-sorted by their number of tests. And where the environment
+    forbids writing bytecode (PYTHONDONTWRITEBYTECODE, as on some machines), every
     child process a test starts (``python -m flexsim.cli``, a study's workers, the figure process, Dask's
     processes) would compile flexsim's modules again, about 0.3 s of CPU each: the children compile them once
     into a folder of this session's instead (PYTHONPYCACHEPREFIX, a temporary folder removed at the end; the
     source tree is not written to). The pytest processes themselves are not changed (their flags are set at
     their start), and the xdist workers, started by the controller, inherit only the folder's name and set it
     for their own children, so that they keep reading the installed packages' bytecode."""
+    if getattr(config.option, "dist", "no") == "loadgroup" and hasattr(config.option, "loadscopereorder"):
+        config.option.loadscopereorder = False
     if BYTECODE not in os.environ:  # this process owns the folder (no xdist, or the xdist controller)
         if not sys.flags.dont_write_bytecode or os.environ.get("PYTHONPYCACHEPREFIX"):
             return
@@ -86,8 +98,16 @@ def pytest_collection_modifyitems(config, items):
     """One xdist group per test module (``pytest -n 2 --dist loadgroup``, README), so that a module's fixtures
     are built once, in one worker; a regression module joins its paper's module (test_regression_X with test_X),
     which runs the same scenario once per session (scenario_once), and test_export_controls joins test_export
-    (one trainer linear model for both: trainer_jones_ua)."""
+    (one trainer linear model for both: trainer_jones_ua). In an xdist worker the items go group by group:
+    LONGEST_FIRST's groups in its order, then the others with the most tests first (pytest-xdist's own order),
+    each group's tests in their order."""
+    groups: dict[str, list] = {}
     for item in items:
         name = Path(str(item.fspath)).stem.replace("test_regression_", "test_").replace("test_export_controls",
                                                                                       "test_export")
         item.add_marker(pytest.mark.xdist_group(name))
+        groups.setdefault(name, []).append(item)
+    if hasattr(config, "workerinput"):
+        def rank(name):
+            return (LONGEST_FIRST.index(name) if name in LONGEST_FIRST else len(LONGEST_FIRST), -len(groups[name]))
+        items[:] = [item for name in sorted(groups, key=rank) for item in groups[name]]
