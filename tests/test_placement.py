@@ -15,7 +15,7 @@ import pytest
 from flexsim.context import RunContext
 from flexsim.model.build import build_model, placed_model
 from flexsim.model.options import AeroOptions
-from flexsim.model.placement import Placement, placement_between
+from flexsim.model.placement import Placement, placement_between, placement_families
 from flexsim.spec.load import load_aircraft
 
 L = 10.09536  # m, the wing beam (aircraft/flying_wing.toml)
@@ -58,6 +58,20 @@ def test_placement_is_what_differs(specs, root):
     assert placement_between([specs[0], stiffer]) is None  # differs beyond the places
     damped = [aircraft(root, e, 0.5, **{"component.wing_right.damping_ratio": 0.01}) for e in (0.0, 0.3)]
     assert placement_between(damped) is None  # the damping depends on the clamped frequencies, so on the masses
+
+
+def test_families_of_a_study_that_also_moves_a_wing(specs, root):
+    """A study that moves the wings' root as well as the engines (steele_fsw's store study: the wing position
+    and the stores' places): the points at one wing position are a family of their own, sharing one placed model;
+    a point alone at its wing position keeps its own model; one family is the whole study's placement."""
+    assert placement_families(specs) == [placement_between(specs)] * 3
+    aft = {f"component.{w}.root.x": -0.2 for w in ("wing_right", "wing_left")}
+    moved = [aircraft(root, 0.3, 0.7, -0.04, **aft), aircraft(root, 0.0, 0.9, 0.02, **aft)]
+    families = placement_families(specs + moved + [aircraft(root, 0.6, 0.5, **{"component.wing_right.root.x": -0.3})])
+    assert families[:3] == [placement_between(specs)] * 3
+    assert families[3] == families[4] == placement_between(moved) and placement_between(specs + moved) is None
+    assert families[5] is None
+    assert placement_families(specs[:1]) == [None] and placement_families([specs[0], None]) == [None, None]
 
 
 @pytest.mark.parametrize("k, jacobians", [(1, False), (2, True)])

@@ -19,7 +19,9 @@ whose kinematics are not linear (an exact beam: its points are its own recursion
 ``Placement`` names the items (typed, hashable: a key of the run context's models); their a, B, R are entries of the
 model's parameter vector p after the aerodynamic parts' own (``values`` gives them for an aircraft,
 build.Model.parameters appends them, ``expand`` gives the expressions the model is built with).
-``placement_between`` finds, for the aircraft of a study's points, the placement in which alone they differ.
+``placement_between`` finds, for the aircraft of a study's points, the placement in which alone they differ;
+``placement_families`` the families of points that differ among themselves only so (a study that also moves a wing
+root: each wing position's points share one model).
 """
 
 from __future__ import annotations
@@ -207,3 +209,28 @@ def placement_between(specs) -> Placement | None:
         return None
     key = placement.key(first)
     return placement if all(placement.key(s) == key for s in specs[1:]) else None
+
+
+def _every_place(spec: AircraftSpec) -> Placement:
+    """Every lumped mass, engine and the rigid body's centre of mass of ``spec`` (a key that ignores all places)."""
+    return Placement(tuple(range(len(spec.masses))), tuple(range(len(spec.engines))), spec.rigid is not None)
+
+
+def placement_families(specs) -> list[Placement | None]:
+    """For each of the aircraft ``specs`` (a study's points), the placement under which its model is that of a
+    family of two or more of them that differ only there (placement_between of the family), or None where its
+    model is its own (it differs from every other point elsewhere too, or its family cannot be placed). A study
+    whose points all differ only in places is one family (placement_between of them all)."""
+    specs = list(specs)
+    out: list[Placement | None] = [None] * len(specs)
+    if len(specs) < 2 or any(s is None for s in specs):
+        return out
+    families: dict[str, list[int]] = {}
+    for i, s in enumerate(specs):
+        families.setdefault(_every_place(s).key(s), []).append(i)
+    for members in families.values():
+        if len(members) >= 2:
+            placement = placement_between([specs[i] for i in members])
+            for i in members:
+                out[i] = placement
+    return out

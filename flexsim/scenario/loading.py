@@ -190,8 +190,8 @@ class Prepared:
     warnings: list[str] = field(default_factory=list)
     work: tuple[Work, Work] = field(default_factory=lambda: (Work(), Work()))  # outside studies, in study points
     files: AircraftFiles = field(default_factory=AircraftFiles)  # every aircraft file the scenario read
-    # study index -> step label -> the placement (model/placement.py) in which alone that step's aircraft differ
-    # between the study's points (steps whose aircraft differ otherwise are not named)
+    # study index -> for each of its points, step label -> the placement (model/placement.py) under which that
+    # step's aircraft shares one model with the other points of its family (steps without one are not named)
     placements: dict = field(default_factory=dict)
 
     @property
@@ -238,14 +238,16 @@ def prepare(path: str | Path) -> Prepared:
                     work, files, placements)
 
 
-def study_placements(scen: ScenarioFile, point_specs: list[list]) -> dict:
-    """Step label -> the placement in which alone the step's aircraft differ between a study's points
-    (``point_specs``: each point's aircraft per step, None for steps outside the study; model/placement.py)."""
-    from ..model.placement import placement_between
+def study_placements(scen: ScenarioFile, point_specs: list[list]) -> list[dict]:
+    """For each of a study's points, step label -> the placement under which the step's aircraft shares one
+    model with the other points of its family: the points whose aircraft differ only in the places of masses,
+    engines and the centre of mass (``point_specs``: each point's aircraft per step, None for steps outside the
+    study; model/placement.py placement_families)."""
+    from ..model.placement import placement_families
 
-    out = {}
+    out: list[dict] = [{} for _ in point_specs]
     for j, st in enumerate(scen.step):
-        placement = placement_between([specs[j] for specs in point_specs])
-        if placement is not None:
-            out[st.label] = placement
+        for point, placement in zip(out, placement_families([specs[j] for specs in point_specs])):
+            if placement is not None:
+                point[st.label] = placement
     return out

@@ -267,9 +267,10 @@ def _run(prep, out: Path, results: Results, progress, workers, scheduler, t_star
                 progress(PointFinished(sd.label, i, not r.failures))
 
         sub = study_steps(scen, k)  # a point is sent what it needs, not paths to read (a worker may be elsewhere)
-        # a dict of placements per point (small; a dict shared by every task would be scattered item by item)
-        args = [(str(prep.path), k, p, str(out.resolve()), sub, prep.files, dict(prep.placements.get(k, {})))
-                for p in points]
+        # each point's own dict of placements (small; a dict shared by every task would be scattered item by item)
+        placed = prep.placements.get(k) or [{} for _ in points]
+        args = [(str(prep.path), k, p, str(out.resolve()), sub, prep.files, dict(placed[i]))
+                for i, p in enumerate(points)]
         try:
             point_results = run_points(run_point, args, workers, scheduler, done)
         except Interrupted as stop:
