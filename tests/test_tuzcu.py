@@ -200,9 +200,15 @@ def test_the_scenario_holds_table_1(res):
 # ------------------------------------------------------------------ Table 1: the zero-order trim
 
 @pytest.fixture(scope="module")
-def rigid_trim(root):
+def jet_qs(root):
+    """The shipped jet (0.5 % structural damping) with the scenario's strips: circulatory only, no apparent mass."""
     spec = load_aircraft(root / "aircraft" / "tuzcu_business_jet.toml")
-    model = build_model(spec, "qs", apparent_mass=False)
+    return spec, build_model(spec, "qs", apparent_mass=False)
+
+
+@pytest.fixture(scope="module")
+def rigid_trim(jet_qs):
+    spec, model = jet_qs
     solver = TrimSolver(model, "rigid", thrust_limits=False)
 
     def at(V, h):
@@ -408,7 +414,7 @@ def test_intersection_equals_the_matched_sweep(res, aero):
 
 # ------------------------------------------------------------------ what tells the causes apart (flexsim check)
 
-def test_cantilever_wing_flutter_speed_is_set_by_its_torsion_damping(root):
+def test_cantilever_wing_flutter_speed_is_set_by_its_torsion_damping(root, jet_qs):
     """Why flexsim's CW speed is 45 % above Tuzcu's and what would tell the causes apart (README, "Reference
     studies"): without apparent mass the QS strips give the wing's torsion a negative aerodynamic damping
     growing as rho U (elastic axis aft of the quarter chord), so the single-mode torsion flutter sets in where it
@@ -420,10 +426,11 @@ def test_cantilever_wing_flutter_speed_is_set_by_its_torsion_damping(root):
     in his unpublished wing against this one's 9.2 (the damping ratio 0.00241 of the tests below), while no damping
     can part RA from CW: flexsim's RA wing is the same uncoupled mode (RA = CW to 1e-6)."""
     out = {}
+    assert jet_qs[0].component("wing_right").damping_ratio == 0.005  # the shipped jet's
     for zeta in (0.005, 0.0025):
-        spec = load_aircraft(root / "aircraft" / "tuzcu_business_jet.toml",
-                             {"component.wing_right.damping_ratio": zeta})
-        m = build_model(spec, "qs", apparent_mass=False)
+        m = jet_qs[1] if zeta == 0.005 else build_model(load_aircraft(
+            root / "aircraft" / "tuzcu_business_jet.toml", {"component.wing_right.damping_ratio": zeta}),
+            "qs", apparent_mass=False)
         fam = linear_family(m, lambda V, m=m: clamped_equilibrium(m, Condition(V, 1.225, 1.5, g=0.0)),
                             "CW:wing_right")
         out[zeta] = p_method(fam, np.linspace(100.0, 300.0, 11)).flutter
