@@ -31,6 +31,9 @@ CG_APEX = -0.149349  # the same with the reference point read as the apex
 
 @pytest.fixture(scope="module")
 def res(root, tmp_path_factory):
+    """The paper's whole scenario, once for this module and the regression module (about 90 s of CPU: the two cases'
+    models and the engine map's placed model, each built with its derivatives, and 11 sweeps of trims, the first
+    of each by IPOPT)."""
     return scenario_results(root, tmp_path_factory, "flying_wing_engines")
 
 

@@ -1,6 +1,6 @@
 """Mardanpour's flying wing (aircraft/flying_wing.toml): a method check of the centre section, infinite stiffness
-against the rigid surfaces (in its own module so that it runs beside the paper's scenario, tests/test_flying_wing.py,
-in the second CI stage's other process)."""
+against the rigid surfaces (in its own module, an xdist group of its own, so that the second CI stage's other process
+can run it while one runs the paper's scenario, tests/test_flying_wing.py)."""
 
 import pytest
 from test_flying_wing import CG_APEX
@@ -16,7 +16,9 @@ def test_rigid_centre_section_is_the_limit_of_a_stiff_one(root, tmp_path):
     flutter (51.1 m/s, 21.2 rad/s) is the same for both. A method check, run on case a in the apex reading (a
     clean body-freedom crossing near 42 m/s with US) over four speeds that bracket both crossings (the crossings
     are refined; the name a mode gets from its track depends on where the grid starts, so the test compares the
-    eigenvector's name at the crossing, mode_at_flutter)."""
+    eigenvector's name at the crossing, mode_at_flutter). About a minute of CPU (57 s): four flying-wing models
+    (two centre sections, each with US and QS strips), each built with its derivatives and first trimmed by IPOPT;
+    the four speeds are the fewest that bracket both crossings."""
     text = (f'title = "centre section"\naircraft = "{(root / "aircraft" / "flying_wing.toml").as_posix()}"\n')
     for label, extra in (("rigid centre", {}),
                          ("stiff centre", {f"component.centre_{s}.{k}": 1 for s in ("right", "left")

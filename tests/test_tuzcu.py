@@ -115,6 +115,8 @@ def _table_params():
 
 @pytest.fixture(scope="module")
 def res(root, tmp_path_factory):
+    """The paper's whole scenario (over a minute of CPU: the correction-curve procedure trims and solves the jet's
+    three views with two strip models at four altitudes, four fc values and 25 speeds each)."""
     return run_scenario(root / "scenarios" / "tuzcu_business_jet.toml", tmp_path_factory.mktemp("tuzcu"))
 
 
