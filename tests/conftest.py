@@ -1,7 +1,4 @@
 import os
-import shutil
-import sys
-import tempfile
 from pathlib import Path
 
 import pytest
@@ -18,9 +15,6 @@ ROOT = Path(__file__).resolve().parents[1]
 FIGURE_PROCESS_TESTS = {"test_figures", "test_interrupts"}
 
 
-BYTECODE = "FLEXSIM_TEST_BYTECODE"  # the session's bytecode folder for the tests' child processes
-
-
 # The reference studies' groups (-m reference), the costliest first, by the CPU of each group in a process of its
 # own (README, "Run the test suite"). pytest-xdist hands the groups to its workers one at a time as each frees up;
 # taken longest first, the two workers finish together (its own order, most tests first, left the 57 s of the
@@ -32,29 +26,18 @@ LONGEST_FIRST = ("test_tuzcu", "test_flying_wing", "test_flying_wing_exact", "te
 def pytest_configure(config):
     """Under ``--dist loadgroup`` the groups are sent in the order pytest_collection_modifyitems leaves them in
     (pytest-xdist's --no-loadscope-reorder), not re-sorted by their number of tests. And where the environment
-    forbids writing bytecode (PYTHONDONTWRITEBYTECODE, as on some machines), every
-    child process a test starts (``python -m flexsim.cli``, a study's workers, the figure process, Dask's
-    processes) would compile flexsim's modules again, about 0.3 s of CPU each: the children compile them once
-    into a folder of this session's instead (PYTHONPYCACHEPREFIX, a temporary folder removed at the end; the
-    source tree is not written to). The pytest processes themselves are not changed (their flags are set at
-    their start), and the xdist workers, started by the controller, inherit only the folder's name and set it
-    for their own children, so that they keep reading the installed packages' bytecode."""
+    forbids writing bytecode (PYTHONDONTWRITEBYTECODE, as on some machines), every child process a test starts
+    (``python -m flexsim.cli``, a study's workers, the figure process, Dask's processes) would compile flexsim's
+    modules again, about 0.3-0.6 s of CPU each: the processes running tests drop the variable for their children,
+    which then write flexsim's bytecode once, as Python does by default (__pycache__ beside the sources, ignored by
+    git), and read the installed packages' own. (A session folder for all bytecode, PYTHONPYCACHEPREFIX, cost more:
+    every child's first imports of numpy, scipy, CasADi, matplotlib and Dask compiled them again, since a prefix
+    hides the installed bytecode: test_study, test_interrupts and test_cli 129 and 137 s of CPU against 111 and 121.)
+    The pytest processes themselves are not changed (their flags are set at their start)."""
     if getattr(config.option, "dist", "no") == "loadgroup" and hasattr(config.option, "loadscopereorder"):
         config.option.loadscopereorder = False
-    if BYTECODE not in os.environ:  # this process owns the folder (no xdist, or the xdist controller)
-        if not sys.flags.dont_write_bytecode or os.environ.get("PYTHONPYCACHEPREFIX"):
-            return
-        config._flexsim_bytecode = tempfile.mkdtemp(prefix="flexsim-test-bytecode-")
-        os.environ[BYTECODE] = config._flexsim_bytecode
     if "PYTEST_XDIST_WORKER" in os.environ or config.getoption("dist", "no") == "no":  # a process running tests
-        os.environ["PYTHONPYCACHEPREFIX"] = os.environ[BYTECODE]
         os.environ.pop("PYTHONDONTWRITEBYTECODE", None)
-
-
-def pytest_unconfigure(config):
-    folder = getattr(config, "_flexsim_bytecode", None)
-    if folder:
-        shutil.rmtree(folder, ignore_errors=True)
 
 
 @pytest.fixture(scope="module", autouse=True)
