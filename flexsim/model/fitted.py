@@ -20,7 +20,7 @@ def fitted_model(model: Model, options: AeroOptions) -> Model:
     symbols and functions those of the first model built for a fit of the same structure (parts/fitted_lattice.py
     fit_pattern) where the fitted part takes its numbers as parameters; otherwise built here with a cache of its
     own (freed with it: every equilibrium has its own fit)."""
-    from .parts.fitted_lattice import fit_pattern
+    from .parts.fitted_lattice import FittedLatticeIncrement, FittedStates, fit_pattern
 
     fit = options.fit
     key = (id(model.symbols), fit_pattern(fit), options.key()[:-1])
@@ -28,24 +28,26 @@ def fitted_model(model: Model, options: AeroOptions) -> Model:
     if kept is None:
         fm = build_model(model.spec, options.aero, n_peters=options.n_peters, apparent_mass=options.apparent_mass,
                          theory=options.theory, fit=fit)
-        if all(hasattr(pt, "refitted") for pt in fm.aero_parts if hasattr(pt, "fit")):
+        if all(isinstance(pt, FittedLatticeIncrement) for pt in fm.aero_parts if isinstance(pt, FittedStates)):
             model.cache.fitted[key] = (model, fm)  # with the model, so that the id of its symbols is not reused
         return fm
     family = kept[1]
-    parts = tuple(p.refitted(fit) if hasattr(p, "fit") else p for p in family.aero_parts)
+    parts = tuple(p.refitted(fit) if isinstance(p, FittedStates) else p for p in family.aero_parts)
     return replace(family, options=options, aero_parts=parts)
 
 
 def fitted_parameters(model: Model, fm: Model, p, speed: float, altitude: float) -> np.ndarray:
     """The parameter vector of the fitted model ``fm`` (``fitted_model``) at a point of ``model`` whose parameters
     are ``p`` (``model.parameters``): each aerodynamic part's own, with a fitted part's fit values after them."""
+    from .parts.fitted_lattice import FittedLatticeIncrement
+
     base = model.parameters(p, speed, altitude)
     if len(model.aero_parts) != len(fm.aero_parts) or model.placement is not None:
         raise ValueError("the fitted model's parts are not the model's")
     out = [base[:base.size - sum(pt.n_parameters for pt in model.aero_parts)]]  # rho, fc, g, load_scale
     k = out[0].size
     for bp, fp in zip(model.aero_parts, fm.aero_parts):
-        extra = getattr(fp, "fit_values", np.zeros(0))
+        extra = fp.fit_values if isinstance(fp, FittedLatticeIncrement) else np.zeros(0)
         if fp.n_parameters != bp.n_parameters + extra.size:
             raise ValueError(f"the fitted part {fp.key!r} has {fp.n_parameters} parameters, not the model's "
                              f"{bp.n_parameters} and its fit's {extra.size}")
