@@ -9,6 +9,8 @@ is the median recording's time over the median timed run's plus it (REPEAT of ea
 first of the process, which loads the recording code and is printed too); recording_share_cpu the same with the
 process's CPU time (every thread's: rerun encodes and writes in threads of its own), which a loaded machine
 inflates less unevenly than wall time (a recording's threads wait for a core more often than a run does).
+The process keeps freed memory as `flexsim run` does (flexsim/allocator.py): without it, rerun's buffers of a
+recording (~18 MB) were faulted in afresh at every recording, a fifth of its CPU time.
 Last line: one JSON object (realtime_factor_nonlinear, realtime_factor_linear, recording_share, ...).
 
 Run: python benchmarks/gust_run.py [t_end]
@@ -29,7 +31,7 @@ from pathlib import Path
 import numpy as np
 import rerun  # noqa: F401  (imported here: its import time is not the recording's)
 
-from flexsim import atmosphere
+from flexsim import allocator, atmosphere
 from flexsim.aero.gusts import OneMinusCosine, design_gust_velocity
 from flexsim.context import RunContext
 from flexsim.equilibrium import FlightCondition, TrimSolver
@@ -45,6 +47,7 @@ REPEAT = 3  # timed nonlinear runs and recordings: their medians (one of each va
 
 
 def main():
+    allocator.keep_freed_memory()  # as `flexsim run` does first (flexsim/cli.py): the process a scenario's runs see
     t_end = float(sys.argv[1]) if len(sys.argv) > 1 else 10.0
     dt = 1e-3
     spec = load_aircraft(ROOT / "aircraft" / "business_jet.toml")

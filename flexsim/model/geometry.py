@@ -96,16 +96,18 @@ class AircraftGeometry:
         F = X.shape[0]
         q = X[:, self.layout.groups["q"]]
         exact = _evaluate(self.exact_points, X)  # (F, P, 3)
-        out, at = [], 0
+        K = self.lines[0].a.shape[1] if self.lines else 0
+        lines = np.empty((F, sum(ls.a.shape[0] for ls in self.lines), K, 3))
+        row, at = 0, 0
         for ls in self.lines:
+            part = lines[:, row:row + ls.a.shape[0]]  # written in place: no concatenation of the components
             if ls.nonlinear:
                 n = ls.a.shape[0] * ls.a.shape[1]
-                out.append(exact[:, at:at + n].reshape(F, *ls.a.shape))
+                part[...] = exact[:, at:at + n].reshape(F, *ls.a.shape)
                 at += n
             else:
-                out.append(ls.a[None] + np.einsum("lkan,fn->flka", ls.B, q))
-        K = self.lines[0].a.shape[1] if self.lines else 0
-        lines = np.concatenate(out, axis=1) if out else np.zeros((F, 0, K, 3))
+                np.add(ls.a[None], np.einsum("lkan,fn->flka", ls.B, q), out=part)
+            row += ls.a.shape[0]
         return DeformedGeometry(lines, [ls.lifting for ls in self.lines], _evaluate(self.nodes, X))
 
 

@@ -37,6 +37,15 @@ def quaternions_xyzw(theta: np.ndarray) -> np.ndarray:
     return Rotation.from_euler("ZYX", np.asarray(theta, float)[:, ::-1]).as_quat()
 
 
+def state_columns(X: np.ndarray, cols) -> np.ndarray:
+    """X[:, cols], as a slice where ``cols`` is one increasing run of columns (the same numbers; a fancy index
+    copies the 10,000 rows of a 1 kHz run element by element, four times slower)."""
+    cols = np.asarray(cols, int)
+    if cols.size and np.array_equal(cols, np.arange(cols[0], cols[0] + cols.size)):
+        return X[:, cols[0]:cols[0] + cols.size]
+    return X[:, cols]
+
+
 def column(descriptor, batch, values: np.ndarray, lengths: np.ndarray):
     """A send_columns column of fixed-size vectors (rows of ``values``, ``lengths`` per time index) built as
     one Arrow array: the archetypes' ``columns(...).partition(...)`` convert element by element (most of a
@@ -69,6 +78,7 @@ def write_recording(path: str | Path, history, geometry: "AircraftGeometry", tit
                     application_id: str = "flexsim", aerodynamics: str | None = None) -> Path:
     """Write the recording of ``history`` with the aircraft's ``geometry`` (flexsim.model.geometry); its "run"
     document names the run's ``aerodynamics`` (the model's aero_model and the step's aero_theory) when given."""
+    import pyarrow as pa
     import rerun as rr
     import rerun.blueprint as rrb
     from rerun._baseclasses import ComponentColumn
@@ -107,15 +117,16 @@ def write_recording(path: str | Path, history, geometry: "AircraftGeometry", tit
         def series(entity: str, values: np.ndarray, names: list[str]) -> None:
             if not names:
                 return
-            values = np.ascontiguousarray(values, float).reshape(-1)
+            values = pa.array(np.ascontiguousarray(values, np.float64).reshape(-1))  # one copy (rows of samples)
             rec.log(entity, rr.SeriesLines(names=names), static=True)
             rec.send_columns(entity, indexes=time_all, columns=[ComponentColumn(
-                rr.Scalars.descriptor_scalars(), rr.components.ScalarBatch(values),
-                offsets=np.arange(0, values.size + 1, len(names), dtype=np.int32))])
+                rr.Scalars.descriptor_scalars(), rr.components.ScalarBatch(values),  # an Arrow array: not copied again
+                offsets=np.arange(0, len(values) + 1, len(names), dtype=np.int32))])
 
-        series("states", X[:, lay.rigid], [lay.names[i] for i in lay.rigid])
+        series("states", state_columns(X, lay.rigid), [lay.names[i] for i in lay.rigid])
         q_cols = [i for name in geometry.dofs for i in lay.component_q[name]]
-        series("elastic", X[:, q_cols], [f"{name}/{d}" for name, dofs in geometry.dofs.items() for d in dofs])
+        series("elastic", state_columns(X, q_cols), [f"{name}/{d}" for name, dofs in geometry.dofs.items()
+                                                     for d in dofs])
         series("loads", history.y, [name.replace(".", "/") for name in history.output_names])
         series("inputs", history.u, list(history.control_names))
         series("wind", history.wind, ["north", "east", "down"])
