@@ -12,6 +12,7 @@ from matplotlib import colormaps
 from matplotlib.figure import Figure
 
 from ..atomic import atomic_path
+from .plots import PNG_OPTIONS
 
 ORDER = ("load_factor", "root_bending", "root_shear", "root_torsion", "tip_deflection", "tip_twist", "alpha", "beta")
 SCALE = {"N": (1e-3, "kN"), "N m": (1e-3, "kN m"), "rad": (180 / np.pi, "deg")}
@@ -74,5 +75,5 @@ def envelope_plot(data: dict, title: str, path: Path) -> Path | None:
     fig.subplots_adjust(left=0.9 / w, right=1 - 0.2 / w, bottom=0.55 / hgt, top=1 - 0.75 / hgt, hspace=0.15,
                         wspace=0.25)
     with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
+        fig.savefig(tmp, dpi=110, format="png", pil_kwargs=PNG_OPTIONS)
     return path
