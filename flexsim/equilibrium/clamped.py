@@ -77,11 +77,19 @@ def clamped_equilibrium(model: Model, cond: Condition, u=None, tol: float = 1e-1
     free = keep if solve_elastic else np.zeros(0, int)
     rows = rows_all if solve_elastic else np.zeros(0, int)
     res, it = 0.0, 0
+    # exact beams: the residual itself at xdot = xd (it is linear in xdot; as the free-flight trim takes it), not
+    # E xd - f: E's symbolic jacobian through the beams' chains is the larger part of their dae function, and the
+    # Newton step's jacobian comes from lin_states' blocks anyway. The rows solved (qd, lag) read none of xd's
+    # nonzero entries (R, Theta), so both give the same numbers
+    direct = model.structure.nonlinear
     for it in range(max_iter + 1):
         xd = equilibrium_rates(model, x)
         with np.errstate(all="ignore"):  # overflow in a diverging iteration: the residual test says so
-            E, f = model.functions.dense("dae")(x, u, w, p)
-            r = (E @ xd - f.ravel())[rows]
+            if direct:
+                r = model.functions.dense("residual")(xd, x, u, w, p)[0].ravel()[rows]
+            else:
+                E, f = model.functions.dense("dae")(x, u, w, p)
+                r = (E @ xd - f.ravel())[rows]
         res = float(np.linalg.norm(r, np.inf)) if r.size else 0.0
         if not np.isfinite(res):
             return Equilibrium(x, u, w, p, res, it, False, cond.speed, cond.altitude,

@@ -359,9 +359,10 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     r_closed = ca.substitute(r_core, alpha_eff, aeff) if opened else r_core
     if holders.numel():  # one graph for the repeated subexpressions the substitution leaves (exact beams' chains)
         r_core, r_closed, alpha_qs, aeff = ca.cse([r_core, r_closed, alpha_qs, aeff])
-    if blocks is not None:  # the cut values as the closed model has them (the resultants read alpha_eff)
-        blocks = replace(blocks, values=ca.cse(ca.substitute(blocks.values, alpha_eff, aeff)) if opened
-                         else blocks.values)
+    if blocks is not None:  # the cut values as the closed model has them (the resultants read alpha_eff); only
+        # evaluated, never differentiated (block_jacobian.py), so its repeated subexpressions are left (ca.cse would
+        # cost more to build than they cost to evaluate, and gives the same numbers)
+        blocks = replace(blocks, values=ca.substitute(blocks.values, alpha_eff, aeff) if opened else blocks.values)
 
     open_inputs, at, at_t = [], 0, 0
     for part, b in opened:

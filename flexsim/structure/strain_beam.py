@@ -53,6 +53,7 @@ scaled by 1 + epsilon_k, and the element's elongation takes Q_e,k = (Lambda_k g)
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import casadi as ca
@@ -66,13 +67,20 @@ MOTIONS = ("flap", "chord", "torsion", "axial")  # coordinate groups, in the mod
 _AXIS = {"torsion": (0, 1.0), "flap": (1, -1.0), "chord": (2, 1.0)}  # material axis and sign of each motion
 
 
-def _series(t2, first: int):
-    """sum_k (-t2)^k / (2k + first)! by Horner's rule: first = 1 -> sin t / t, 2 -> (1 - cos t)/t^2,
-    3 -> (t - sin t)/t^3."""
+@functools.cache
+def _series_coefficients(first: int) -> tuple[float, ...]:
+    """1 / (2k + first)!, k < _TERMS (the coefficients of _series, computed once)."""
     coef, term = [], 1.0 / float(np.prod(np.arange(1, first + 1)))
     for k in range(_TERMS):
         coef.append(term)
         term = term / ((2 * k + first + 1) * (2 * k + first + 2))
+    return tuple(coef)
+
+
+def _series(t2, first: int):
+    """sum_k (-t2)^k / (2k + first)! by Horner's rule: first = 1 -> sin t / t, 2 -> (1 - cos t)/t^2,
+    3 -> (t - sin t)/t^3."""
+    coef = _series_coefficients(first)
     out = coef[-1]
     for c in reversed(coef[:-1]):
         out = c - t2 * out
@@ -107,14 +115,21 @@ def _element(t):
     return E, g
 
 
-def _series_derivative(x, first: int, order: int):
-    """The order-th derivative (1 or 2) in x = |t|^2 of _series(x, first): -sum_j (j+1) (-x)^j / (2j+first+2)!
-    and sum_j (j+1)(j+2) (-x)^j / (2j+first+4)!, by Horner's rule."""
+@functools.cache
+def _derivative_coefficients(first: int, order: int) -> tuple[float, ...]:
+    """The coefficients of _series_derivative, computed once."""
     coef = []
     for j in range(_TERMS):
         k = j + order  # the term (-x)^k / (2k + first)! differentiated order times
         fall = float(np.prod(np.arange(k - order + 1, k + 1)))
         coef.append((-1.0) ** order * fall / float(np.prod(np.arange(1, 2 * k + first + 1))))
+    return tuple(coef)
+
+
+def _series_derivative(x, first: int, order: int):
+    """The order-th derivative (1 or 2) in x = |t|^2 of _series(x, first): -sum_j (j+1) (-x)^j / (2j+first+2)!
+    and sum_j (j+1)(j+2) (-x)^j / (2j+first+4)!, by Horner's rule."""
+    coef = _derivative_coefficients(first, order)
     out = coef[-1]
     for c in reversed(coef[:-1]):
         out = c - x * out
@@ -206,6 +221,10 @@ class SectionState:
             self.pdd + sigma * (st * add + 2 * std * ad + stdd * a))
 
 
+_BEAMS: dict = {}  # id(component) -> (component, its StrainBeam): StrainBeam.of once per component (immutable)
+_MAX_BEAMS = 256
+
+
 @dataclass(frozen=True)
 class StrainBeam:
     """The elements of an exact-beam component: node stations ``s`` (n + 1, m), the motions it has (a subset
@@ -221,8 +240,12 @@ class StrainBeam:
     def of(cls, c) -> "StrainBeam":
         """The beam of an aircraft-file component (flexsim.spec.types.Component): ``n_elements`` equal
         elements, the motions the modal counts switch on (n_flap, n_chord, n_torsion > 0), the initial
-        curvature of its stations (theta0)."""
+        curvature of its stations (theta0). Made once per component (a frozen spec: the structure parts ask for
+        it at every point) and shared, its arrays read-only."""
 
+        hit = _BEAMS.get(id(c))
+        if hit is not None and hit[0] is c:
+            return hit[1]
         s = np.linspace(0.0, c.length, c.n_elements + 1)
         mid = interpolate_stations(c, 0.5 * (s[:-1] + s[1:]))
         axial = c.extensible  # EA > 0 at every station (the interpolated midpoints are then too)
@@ -230,8 +253,15 @@ class StrainBeam:
         L = np.diff(s)
         up = component_frame(c)[1] if np.any(mid["curvature_flap"]) else 1.0  # flap curvature: towards the upper
         theta0 = np.column_stack([0.0 * L, -up * L * mid["curvature_flap"], L * mid["curvature_chord"]])  # surface
-        return cls(s, motions, np.column_stack([mid["GJ"], mid["EI_flap"], mid["EI_chord"], mid["EA"]]),
+        beam = cls(s, motions, np.column_stack([mid["GJ"], mid["EI_flap"], mid["EI_chord"], mid["EA"]]),
                    theta0 if np.any(theta0) else None)
+        for a in (beam.s, beam.stiffness, beam.theta0):
+            if a is not None:
+                a.flags.writeable = False  # shared by every caller of this component's beam
+        if len(_BEAMS) >= _MAX_BEAMS:
+            _BEAMS.pop(next(iter(_BEAMS)))
+        _BEAMS[id(c)] = (c, beam)
+        return beam
 
     @property
     def curved(self) -> bool:
@@ -434,18 +464,25 @@ class StrainBeam:
         s = np.atleast_1d(np.asarray(s, float))
         if not self.curved:
             return np.broadcast_to(np.eye(3), (s.size, 3, 3)).copy(), np.column_stack([s, np.zeros((s.size, 2))])
-        Lam, p = [np.eye(3)], [np.zeros(3)]
+        Lam, p = self._undeformed_nodes
         L = np.diff(self.s)
-        for k in range(self.n_elements):
-            E, g = _element_numbers(self.theta0[k])
-            p.append(p[k] + L[k] * Lam[k] @ g)
-            Lam.append(Lam[k] @ E)
         out_L, out_p = np.zeros((s.size, 3, 3)), np.zeros((s.size, 3))
         for i, si in enumerate(s):
             k, sigma = self.element_of(si)
             E, g = _element_numbers(self.theta0[k] * (sigma / L[k]))
             out_L[i], out_p[i] = Lam[k] @ E, p[k] + sigma * Lam[k] @ g
         return out_L, out_p
+
+    @functools.cached_property
+    def _undeformed_nodes(self) -> tuple[list, list]:
+        """The node frames and positions of the curved beam at q = 0 (lists of n + 1 arrays), for undeformed."""
+        Lam, p = [np.eye(3)], [np.zeros(3)]
+        L = np.diff(self.s)
+        for k in range(self.n_elements):
+            E, g = _element_numbers(self.theta0[k])
+            p.append(p[k] + L[k] * Lam[k] @ g)
+            Lam.append(Lam[k] @ E)
+        return Lam, p
 
     def shapes(self, s: np.ndarray, delta: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Linearized at q = 0: displacement (P, 3, n) of the points at offsets ``delta`` (P, 3; straight
