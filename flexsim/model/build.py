@@ -36,6 +36,7 @@ from dataclasses import dataclass, field, replace
 
 import casadi as ca
 import numpy as np
+import scipy.sparse as sp
 
 from ..linear.model import AIRCRAFT_OUTPUTS, COMPONENT_OUTPUTS, UNITS, ModelDescription, Output
 from ..linear.states import StateLayout, build_layout
@@ -186,8 +187,16 @@ class Model:
 
 def _dm(a) -> ca.DM:
     """Numbers as a CasADi constant with exact zeros removed (they are structural: block-sparse
-    couplings between components), which keeps the symbolic expressions small."""
-    return ca.sparsify(ca.DM(np.asarray(a, dtype=float)))
+    couplings between components), which keeps the symbolic expressions small. A matrix is made from its
+    nonzeros (column by column, as ``ca.sparsify(ca.DM(a))`` keeps them: the same constant), not through a
+    dense DM (the mass integrals' n_q x n_q blocks: a second at 45 elements per wing)."""
+    a = np.asarray(a, dtype=float)
+    if a.ndim != 2:
+        return ca.sparsify(ca.DM(a))
+    c = sp.csc_matrix(a)
+    c.eliminate_zeros()
+    c.sort_indices()
+    return ca.DM(ca.Sparsity(a.shape[0], a.shape[1], c.indptr.tolist(), c.indices.tolist()), c.data)
 
 
 def kinetic_energy(ms: MassSet, V, w, q, qd, placed: tuple[PlacedMass, ...] = ()):
@@ -219,11 +228,17 @@ def _fixed_energy(ms: MassSet, V, w, q, qd):
     if not n:
         P = _dm(P0)
         return T + 0.5 * ca.bilin(ca.trace(P) * ca.DM.eye(3) - P + _dm(Jt), w, w), r_m
-    La = np.einsum("p,pa,pbn->abn", m, a, B)
-    N = np.einsum("p,pan,pbm->abnm", m, B, B)
-    Cx = np.einsum("p,pab,pbn->an", m, np.array([skew(ai) for ai in a]), B)
-    JR = np.einsum("pab,pbn->an", J, R)
-    RJR = np.einsum("pan,pab,pbm->nm", R, J, R)
+    # the integrals over the columns of q that move these points only (an exact beam's are zero here: its mass
+    # points are its own), placed among zeros: the same numbers without the n_q^2 work
+    act = np.flatnonzero(np.any(B != 0.0, axis=(0, 1)) | np.any(R != 0.0, axis=(0, 1)))
+    Bc, Rc = np.ascontiguousarray(B[:, :, act]), np.ascontiguousarray(R[:, :, act])  # their layout (einsum's order)
+    La, N = np.zeros((3, 3, n)), np.zeros((3, 3, n, n))
+    Cx, JR, RJR = np.zeros((3, n)), np.zeros((3, n)), np.zeros((n, n))
+    La[:, :, act] = np.einsum("p,pa,pbn->abn", m, a, Bc)
+    N[np.ix_(range(3), range(3), act, act)] = np.einsum("p,pan,pbm->abnm", m, Bc, Bc)
+    Cx[:, act] = np.einsum("p,pab,pbn->an", m, np.array([skew(ai) for ai in a]), Bc)
+    JR[:, act] = np.einsum("pab,pbn->an", J, Rc)
+    RJR[np.ix_(act, act)] = np.einsum("pan,pab,pbm->nm", Rc, J, Rc)
     Nd = [[_dm(N[i, j]) for j in range(3)] for i in range(3)]
     Lq = ca.horzcat(*[ca.vertcat(*[ca.dot(_dm(La[i, j]), q) for i in range(3)]) for j in range(3)])
     Pqq = ca.horzcat(*[ca.vertcat(*[ca.bilin(Nd[i][j], q, q) for i in range(3)]) for j in range(3)])
