@@ -46,12 +46,19 @@ class FunctionCache:
 
 def function_store(model):
     """The on-disk store of a model's functions, keyed by its symbolic content and its aerodynamic parts' fixed
-    numbers (function_store.py)."""
+    numbers (function_store.py). Off for a model with exact beams (a cut form, symbols.ChainBlocks), as it always
+    was: its content reads the cut symbols, which are not the functions' inputs, so the key's serialization failed
+    (after 0.02 s for the 20-element Goland wing, 0.3 s for the flying wing at 45 elements per wing) and turned the
+    store off; most of their functions would not be kept anyway (their builds take less than STORE_GAIN times
+    their loads: the Goland wing's block function, 0.40 M instructions, builds in 0.5-0.7 s CPU; the flying
+    wing's, 3.6 M, in 5.4 s)."""
     import numpy as np
 
     from . import functions
     from .function_store import FunctionStore
 
     sym = model.symbols
+    if sym.blocks is not None:
+        return FunctionStore("", enabled=False)
     fixed = np.concatenate([part.fixed_numbers() for part in model.aero_parts] or [np.zeros(0)])
     return FunctionStore.for_expressions(sym.inputs + [sym.open_symbols], sym.content() + [ca.DM(fixed)], functions)
