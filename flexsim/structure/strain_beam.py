@@ -259,7 +259,7 @@ class StrainBeam:
             if a is not None:
                 a.flags.writeable = False  # shared by every caller of this component's beam
         if len(_BEAMS) >= _MAX_BEAMS:
-            _BEAMS.pop(next(iter(_BEAMS)))
+            _BEAMS.pop(next(iter(_BEAMS)), None)
         _BEAMS[id(c)] = (c, beam)
         return beam
 
