@@ -98,3 +98,36 @@ def test_a_close_pair_elsewhere_does_not_block_the_certificate():
     truth = _tracker(A[None], p_ref, v_ref)
     assert f.certified[0]
     assert abs(f.p[0] - truth[0]) < 1e-12 * abs(truth[0])
+
+
+def test_a_root_followed_from_a_basis_shared_by_another_problem():
+    """pk.solve_modes at a new speed solves the full eigenproblem of a few modes only and follows the others from
+    the nearest one's basis (Bases.share): any basis gives valid discs. Two problems with roots 2 +- 40j, 5 +- 300j,
+    -7 (states scaled 1 to 1e-3), the second's matrix the first's plus a rank-2 change (another mode's
+    aerodynamics at the same speed): its roots followed from the first's basis are certified, equal the tracker's picks on the
+    second's own full eigenproblem to 1e-12, and the shared basis is the first's."""
+    rng = np.random.default_rng(4)
+    values = np.array([2 + 40j, 2 - 40j, 5 + 300j, 5 - 300j, -7.0])
+    n = len(values)
+    scale = np.logspace(0, -3, n)
+    A0 = _matrix(values, rng, scale)
+    G, H = np.diag(scale) @ rng.standard_normal((n, 2)), rng.standard_normal((2, n)) @ np.diag(1 / scale)
+    A1 = A0 + 1e-3 * 300 * G @ H  # the roots move by up to 0.5 (a real one), the discs' radii 1-5
+    w0, X0 = np.linalg.eig(A0)
+    X0 = X0 / np.linalg.norm(X0, axis=0)
+    keep = [k for k in range(n) if w0[k].imag > 0]
+    m = len(keep)
+    bases = certified_roots.Bases.empty(1 + m, n)
+    bases.set(np.arange(1), X0[None], np.array([keep[0]]), A0[None])
+    bases.share(np.arange(1, 1 + m), np.zeros(m, int), np.array(keep))
+    assert np.array_equal(bases.X[1], bases.X[0]) and np.array_equal(bases.Y[m], bases.Y[0]) and bases.known.all()
+    w1, X1 = np.linalg.eig(A1)
+    X1 = X1 / np.linalg.norm(X1, axis=0)
+    ref = [int(np.argmin(np.abs(w1 - w0[k]))) for k in keep]  # the second problem's references: its own roots
+    p_ref, v_ref = w1[ref] * (1 + 1e-7), X1[:, ref]
+    f = certified_roots.follow(np.repeat(A1[None], m, axis=0), bases, np.arange(1, 1 + m), p_ref, v_ref, None,
+                               p_ref.imag > 0)
+    truth = _tracker(np.repeat(A1[None], m, axis=0), p_ref, v_ref)
+    assert f.certified.all()
+    assert np.allclose(f.p, truth, rtol=1e-12, atol=0)
+    assert np.allclose(truth, w1[ref], rtol=1e-12, atol=0)

@@ -61,6 +61,7 @@ class Bases:
     j: np.ndarray
     D: np.ndarray
     known: np.ndarray
+    stale: bool = False  # the bases of an earlier speed certified fewer than half its roots (pk.solve_modes)
 
     @classmethod
     def empty(cls, m: int, n: int) -> "Bases | None":
@@ -87,6 +88,12 @@ class Bases:
         G = G + 4 * (n + 2) * U * (np.abs(Y) @ np.abs(vectors)).sum(axis=2).max(axis=1)
         good = np.isfinite(G) & (G < 0.5)
         self.X[idx], self.Y[idx], self.g[idx], self.j[idx], self.known[idx] = vectors, Y, G, j, good
+
+    def share(self, idx: np.ndarray, source: np.ndarray, j: np.ndarray) -> None:
+        """Problems idx take the bases of problems ``source`` (their eigenvectors, inverse, bound and scales, as
+        they are: any basis is one for the discs), each followed from its column j."""
+        self.X[idx], self.Y[idx], self.g[idx] = self.X[source], self.Y[source], self.g[source]
+        self.D[idx], self.known[idx], self.j[idx] = self.D[source], self.known[source], j
 
 
 @dataclass

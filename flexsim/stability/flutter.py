@@ -255,7 +255,15 @@ def pk_method(family_qs: Family, speeds, rtol: float = 1e-5) -> FlutterResult:
     family."""
     t0 = time.perf_counter()
     speeds = np.asarray(speeds, float)
-    lin0 = family_qs(speeds[0])
+    lins = {}
+
+    def linear_at(V):  # each speed linearized once: the sweep's, the fit's and the refinements' speeds
+        V = float(V)
+        if V not in lins:
+            lins[V] = family_qs(V)
+        return lins[V]
+
+    lin0 = linear_at(speeds[0])
     desc = lin0.description
     b_ref = desc.reference_semichord
     starts, modes = start_modes(lin0)
@@ -266,10 +274,10 @@ def pk_method(family_qs: Family, speeds, rtol: float = 1e-5) -> FlutterResult:
 
     def exact_of(V):
         if V not in exact:
-            exact[V] = frequency_domain(lin0 if V == speeds[0] else family_qs(V))
+            exact[V] = frequency_domain(linear_at(V))
         return exact[V]
 
-    poly, why = fit_family(family_qs, float(speeds[0]), float(speeds[-1])) if speeds.size > 8 else \
+    poly, why = fit_family(linear_at, float(speeds[0]), float(speeds[-1])) if speeds.size > 8 else \
         (None, "")
     stopped = ""
     if poly is None:  # every speed linearized: the sweep ends where the equilibria do, as the p method's
@@ -318,18 +326,10 @@ def pk_method(family_qs: Family, speeds, rtol: float = 1e-5) -> FlutterResult:
             res.divergence = Instability(Vd, Mode("other", "static")) if Vd is not None else None
         res.stopped = stopped
     elif poly is not None and not lin0.has_rigid_body():
-        crossing, notes = static_divergence(poly.parts["J"], family_qs)
+        crossing, notes = static_divergence(poly.parts["J"], linear_at)
         res.notes += notes
         res.divergence = _instability(crossing, b_ref) if crossing is not None else None
     else:  # no speed linearized twice (the p-k's, and those the p method's refinement asks for again)
-        lins = {}
-
-        def linear_at(V):
-            V = float(V)
-            if V not in lins:
-                lins[V] = exact[V].linear if V in exact else family_qs(V)
-            return lins[V]
-
         static = p_method(linear_at, speeds, "US", rtol, divergence_only=True)
         res.divergence = static.divergence
         res.stopped = stopped or static.stopped

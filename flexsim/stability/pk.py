@@ -39,6 +39,8 @@ K_ZERO = 1e-7  # below this a root is treated as aperiodic (C(0) = 1)
 RELAX_AT = (8, 40, 100)  # iterations after which the fixed-point step is halved
 SECANT_MAX = 10.0  # a secant step may be at most this many fixed-point steps
 CERTIFY_STATES = 32  # from this many states on, roots are followed from eigenbases where certified (solve_modes)
+SHARE_MIN = 4  # from this many full eigenproblems at one iteration on, only representatives are solved (solve_modes)
+SHARE_GROUP = 4  # one representative per this many of them
 
 
 @dataclass
@@ -98,6 +100,11 @@ def _eig_each(E: np.ndarray, J: np.ndarray, A: np.ndarray | None = None) -> tupl
     return w, v / np.linalg.norm(v, axis=1, keepdims=True)
 
 
+def _spread(count: int, group: int) -> np.ndarray:
+    """About count / group positions spread evenly over range(count), the ends included."""
+    return np.unique(np.round(np.linspace(0, count - 1, -(-count // group))).astype(int))
+
+
 def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.ndarray, v_start: np.ndarray,
                 omega_start: np.ndarray | None = None, max_iter: int = 200,
                 bases: certified_roots.Bases | None = None) -> Roots:
@@ -129,23 +136,49 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
         osc = p_ref.imag > 0
         A = _state_matrices(E, J) if bases is not None else None
         full = np.ones(active.size, bool)
-        if A is not None and bases.known[active].any():
+        if A is not None and bases.known[active].any() and not (it == 1 and bases.stale):
             have = np.flatnonzero(bases.known[active])
             f = certified_roots.follow(A[have], bases, active[have], p_ref[have], v_ref[:, have], W, osc[have])
+            if it == 1 and have.size >= SHARE_MIN and 2 * f.certified.sum() < have.size:
+                bases.stale = True  # an earlier speed's bases: the model changes too much between speeds
             got = have[f.certified]
             p[active[got]], v[:, active[got]] = f.p[f.certified], f.v[:, f.certified]
             wmax[active[got]] = f.wmax[f.certified]
             full[got] = False
-        rest = np.flatnonzero(full)
-        if rest.size:
-            w, vv = _eig_each(E[rest], J[rest], None if A is None else A[rest])
-            cand = (w.imag >= -1e-12) | ~osc[rest][:, None]
-            j = tracking.follow_each(p_ref[rest], v_ref[:, rest], w, vv, W, cand)
-            rows = np.arange(rest.size)
-            p[active[rest]], v[:, active[rest]] = w[rows, j], vv[rows, :, j].T
-            wmax[active[rest]] = np.abs(w).max(axis=1, initial=0.0)
+
+        def solve_full(sel):  # the full eigenproblems of the modes at positions sel (the tracker's pick)
+            w, vv = _eig_each(E[sel], J[sel], None if A is None else A[sel])
+            cand = (w.imag >= -1e-12) | ~osc[sel][:, None]
+            j = tracking.follow_each(p_ref[sel], v_ref[:, sel], w, vv, W, cand)
+            rows = np.arange(sel.size)
+            p[active[sel]], v[:, active[sel]] = w[rows, j], vv[rows, :, j].T
+            wmax[active[sel]] = np.abs(w).max(axis=1, initial=0.0)
             if bases is not None:
-                bases.set(active[rest], vv, j, None if A is None else A[rest])
+                bases.set(active[sel], vv, j, None if A is None else A[sel])
+            return w, vv
+
+        rest = np.flatnonzero(full)
+        shared = bases is not None and A is not None and rest.size >= SHARE_MIN
+        reps = rest[_spread(rest.size, SHARE_GROUP)] if shared else rest
+        if reps.size:
+            w, vv = solve_full(reps)
+        others = np.setdiff1d(rest, reps)
+        if others.size:  # from the nearest representative's fresh basis (same speed; module docstring)
+            near = np.abs(active[others][:, None] - active[reps][None, :]).argmin(axis=1)
+            usable = bases.known[active[reps[near]]]
+            others, near = others[usable], near[usable]
+            cand = (w[near].imag >= -1e-12) | ~osc[others][:, None]
+            bases.share(active[others], active[reps[near]],
+                        tracking.follow_each(p_ref[others], v_ref[:, others], w[near], vv[near], W, cand))
+            f = certified_roots.follow(A[others], bases, active[others], p_ref[others], v_ref[:, others], W,
+                                       osc[others])
+            got = others[f.certified]
+            p[active[got]], v[:, active[got]] = f.p[f.certified], f.v[:, f.certified]
+            wmax[active[got]] = f.wmax[f.certified]
+            full[got] = False
+            still = np.setdiff1d(rest, np.concatenate([reps, got]))
+            if still.size:
+                solve_full(still)
         target = np.abs(p[active].imag)
         conv = np.abs(target - om) * b_ref / V < K_TOL
         done = active[conv]
