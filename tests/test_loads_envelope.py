@@ -181,12 +181,14 @@ def test_small_gusts_give_the_same_envelope_nonlinear_and_linear(tmp_path, root)
     nonlinear terms are of second order in the amplitude (below 1e-4 of the increments at this amplitude,
     tests/test_simulate.py); the rest is the ETD2 truncation of the nonlinear runs: with the default 20 ms steps
     the largest difference is 2.0 %, with 10 ms 0.41 %, with 5 ms (used here) 0.025 %, so 0.2 % holds that with
-    a margin and fails for a truncation or a nonlinearity eight times larger."""
+    a margin and fails for a truncation or a nonlinearity eight times larger. The nonlinear runs in the test's own
+    process (--workers 1: the model, trim and right-hand side built once, not in two spawned workers; the same
+    runs, run_task either way); the tasks on other processes are test_study's (its Dask cluster)."""
     body = LOADS.replace('models = ["linear"]', 'models = ["linear", "nonlinear"]\nstep = 0.005').replace(
         "fg = 0.8", "amplitude = 0.06").replace('mass_cases = [{name = "file"}, {name = "heavy", overrides = '
                                                '{"rigid.mass" = 950.0}}]', "")
     scen = _scenario(tmp_path, root, body)
-    assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet", "--workers", "1"]) == 0
     res = json.loads((tmp_path / "out" / "results.json").read_text())
     lin, nl = (next(e for e in res["loads_envelope"] if e["model"] == m) for m in ("linear", "nonlinear"))
     assert lin["n_complete"] == nl["n_complete"] == lin["n_cases"] == 2 * 3 * 2

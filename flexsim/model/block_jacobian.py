@@ -13,6 +13,10 @@ one sparse unit-triangular solve (by levels, numpy and scipy.sparse), on the sid
 the columns of d_v that are not empty, or (adjoint) the rows of B_z. The product has O(n^2) numbers (every node state depends on every
 element inboard of it), but each costs a few flops, not an expression of its own. E = dr/dxdot, J = -dr/dx,
 Bu = -dr/du, Bw = -dr/dw as functions.lin gives them (dense numpy arrays).
+
+The locality is the form's whole gain: where an aerodynamic part's loads at every point read the motion of every
+point (a panel lattice), the eliminated loads' blocks are dense, and below a size ``ca.jacobian`` of the whole
+residual is the cheaper (jacobian_form.py: which form a model's jacobians take).
 """
 
 from __future__ import annotations

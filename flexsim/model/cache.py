@@ -31,8 +31,11 @@ class FunctionCache:
         placement: functions.PlacedFunctions)."""
         key = id(model.symbols)
         if key not in self._functions:
+            from .jacobian_form import JacobianRule
+
             self._functions[key] = (model.symbols, ModelFunctions(model.symbols, model.layout, function_store(model),
-                                                                  structure=model.structure))
+                                                                  structure=model.structure,
+                                                                  form=JacobianRule().form(model)))
         shared = self._functions[key][1]
         if model.placement is None:
             return shared

@@ -23,8 +23,13 @@ from .symbols import ModelSymbols
 class ModelFunctions:
     """Lazily built CasADi functions of one model (see the module docstring)."""
 
-    def __init__(self, sym: ModelSymbols, layout: StateLayout, store=None, structure=None):
+    def __init__(self, sym: ModelSymbols, layout: StateLayout, store=None, structure=None, form=None):
+        from .jacobian_form import JacobianForm
+
         self._sym, self._layout = sym, layout
+        # how dense("lin") builds the jacobians (jacobian_form.JacobianRule; default: the cut form where there is one)
+        self._form = form if form is not None else (JacobianForm.BLOCKS if sym.blocks is not None
+                                                    else JacobianForm.WHOLE)
         self._structure = structure  # the AircraftStructure (for functions of material points: section_points)
         self._built: dict = {}
         self._dense: dict = {}
@@ -57,10 +62,12 @@ class ModelFunctions:
         arrays. 'lin' is evaluated as its two parts, lin_states and lin_winds, each built when first asked for
         (what needs no gust columns never builds them). A model whose residual has a cut form (exact beams:
         symbols.ChainBlocks) gives lin's arrays from its local blocks (lin_from_blocks: the same numbers from
-        functions whose size grows linearly with the elements)."""
+        functions whose size grows linearly with the elements), where its form is BLOCKS (jacobian_form.JacobianRule:
+        not where a panel lattice couples every point of a small model)."""
+        from .jacobian_form import JacobianForm
         from .evaluate import DenseFunction
 
-        if name in ("lin", "lin_states") and self._sym.blocks is not None:
+        if name in ("lin", "lin_states") and self._form is JacobianForm.BLOCKS:
             blocks = self.lin_from_blocks()
             return blocks if name == "lin" else (lambda *args: blocks(*args, winds=False))
         if name == "lin":  # its two parts, each built when first asked for (lin_states, lin_winds)

@@ -209,6 +209,9 @@ class AeroPart(ABC):
     # lattice), the state space takes them from their rational-function fit (flexsim.linear.rfa_model)
     loads_in_residual: bool = True
     frequency_domain: bool = True  # it has a frequency-domain operator (p-k, V-g): an open input and its transfer
+    # its loads at every point read the motion of every point (a panel lattice's influence matrix), so the
+    # exact beams' cut form gains nothing from locality (model/jacobian_form.py)
+    couples_every_point: bool = False
 
     @property
     @abstractmethod

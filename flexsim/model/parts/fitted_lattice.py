@@ -181,6 +181,7 @@ class FittedDoubletLattice(FittedStates, DoubletLatticePart):
     key = "dlm"
     loads_in_residual = True  # its loads are in the residual (the fit's)
     frequency_domain = False  # p-k and V-g take the lattice itself (doublet_lattice.py), not its fit
+    couples_every_point = True  # the fit's lag states read every point's motion, every load reads them
 
     def __init__(self, spec, structure, fit: PanelFit, kernel: str = "parabolic"):
         super().__init__(spec, structure, kernel)

@@ -74,6 +74,7 @@ class VortexLatticeAero(AeroPart):
 
     key = "vlm"
     frequency_domain = False  # steady: p-k and V-g take the doublet lattice's Q(k, M)
+    couples_every_point = True  # each panel's load reads every panel's normalwash (the influence matrix)
 
     def __init__(self, spec, structure, images: list[str] | None = None):
         """``images``: the components paneled with their mirror image (default ``half_models``)."""
