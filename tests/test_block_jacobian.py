@@ -76,3 +76,34 @@ def test_beam_on_a_parent(root, inner):
     args = list(_state(m, 2))
     args[2] = 0.5 + 0.1 * np.arange(args[2].size)  # engine throttles: loads on the outer beam's tip
     _assert_equal(m, tuple(args))
+
+
+def test_the_form_is_the_whole_residuals_where_a_lattice_couples_every_point_of_a_small_model():
+    """model/jacobian_form.py: a 4-element exact wing under the vortex lattice (every load reads every point)
+    takes ca.jacobian of its whole residual (dense('lin_states') is lin_states itself, evaluated), under strips
+    its cut form's blocks; above max_whole_elements the lattice's model too takes the blocks; a modal model has
+    no cut form (whole)."""
+    from dataclasses import replace
+
+    from flexsim.model.build import build_model
+    from flexsim.model.evaluate import DenseFunction
+    from flexsim.model.jacobian_form import JacobianForm, JacobianRule
+    from test_vlm import _station, wing_spec
+
+    stations = [_station(0.0, 1.0), _station(3.0, 1.0)]
+    spec = wing_spec(stations, {"nx": 2, "ny": 4}, beam="exact", n_elements=4)
+    lattice, strips = build_model(spec, "qs", theory="vlm"), build_model(spec, "qs")
+    modal = build_model(wing_spec(stations, {"nx": 2, "ny": 4}), "qs", theory="vlm")
+    rule = JacobianRule()
+    assert rule.form(lattice) is JacobianForm.WHOLE and rule.form(strips) is JacobianForm.BLOCKS
+    assert rule.form(modal) is JacobianForm.WHOLE
+    assert JacobianRule(max_whole_elements=3).form(lattice) is JacobianForm.BLOCKS
+    long = replace(spec, components=tuple(replace(c, n_elements=rule.max_whole_elements + 1) for c in spec.components))
+    assert rule.form(replace(lattice, spec=long)) is JacobianForm.BLOCKS
+    n, rng = lattice.n_x, np.random.default_rng(4)
+    args = (0.1 * rng.standard_normal(n), 0.03 * rng.standard_normal(n), np.zeros(len(lattice.controls)),
+            np.zeros(lattice.n_wind), lattice.parameters([1.225, 1.0, 9.81, 1.0], 25.0, 0.0))
+    got = lattice.functions.dense("lin_states")(*args)
+    want = DenseFunction(lattice.functions.lin_states())(*args)
+    for a, b in zip(got, want):
+        assert np.array_equal(a, b)
