@@ -62,32 +62,57 @@ def root() -> Path:
 
 
 @pytest.fixture(scope="session")
-def trainer_jones_ua(root):
-    """(model, linear model): the trainer with Jones's unsteady strips trimmed level at 60 m/s and its UA linear
-    model, read (not changed) by test_export and test_export_controls, which share an xdist group (below) so
-    that it is built once."""
+def trainer_jones_trim(root):
+    """(spec, model, trim): the trainer with Jones's unsteady strips trimmed level at 60 m/s (flexible), read (not
+    changed) by test_simulate, test_export and test_export_controls, which share an xdist group (SHARED_GROUPS)
+    so that it is built and trimmed once."""
     from flexsim.equilibrium import FlightCondition, trim
     from flexsim.model.build import build_model
-    from flexsim.model.linearize import linearize
     from flexsim.spec import load_aircraft
 
-    model = build_model(load_aircraft(root / "tests" / "data" / "trainer.toml"), "jones")
+    spec = load_aircraft(root / "tests" / "data" / "trainer.toml")
+    model = build_model(spec, "jones")
     tr = trim(model, FlightCondition("level", 60.0, 1.225), "flexible")
     assert tr.converged
+    return spec, model, tr
+
+
+@pytest.fixture(scope="session")
+def trainer_jones_ua(trainer_jones_trim):
+    """(model, linear model): trainer_jones_trim's model and its UA linear model at the trim."""
+    from flexsim.model.linearize import linearize
+
+    _, model, tr = trainer_jones_trim
     return model, linearize(model, tr, "UA")
+
+
+@pytest.fixture(scope="session")
+def business_jet_qs(root):
+    """(spec, model): aircraft/business_jet.toml with quasi-steady strips, read (not changed) by test_business_jet
+    and test_shapes (one xdist group, SHARED_GROUPS): one build and one set of its functions."""
+    from flexsim.model.build import build_model
+    from flexsim.spec import load_aircraft
+
+    spec = load_aircraft(root / "aircraft" / "business_jet.toml")
+    return spec, build_model(spec, "qs")
+
+
+# modules that read one session fixture above run in one xdist group (the first named), so that it is made once
+SHARED_GROUPS = {"test_export_controls": "test_export", "test_simulate": "test_export",
+                 "test_shapes": "test_business_jet"}
 
 
 def pytest_collection_modifyitems(config, items):
     """One xdist group per test module (``pytest -n 2 --dist loadgroup``, README), so that a module's fixtures
     are built once, in one worker; a regression module joins its paper's module (test_regression_X with test_X),
-    which runs the same scenario once per session (scenario_once), and test_export_controls joins test_export
-    (one trainer linear model for both: trainer_jones_ua). In an xdist worker the items go group by group:
+    which runs the same scenario once per session (scenario_once), and the modules of SHARED_GROUPS join the group
+    they name (one model for them all: the session fixtures above). In an xdist worker the items go group by group:
     LONGEST_FIRST's groups in its order, then the others with the most tests first (pytest-xdist's own order),
     each group's tests in their order."""
     groups: dict[str, list] = {}
     for item in items:
-        name = Path(str(item.fspath)).stem.replace("test_regression_", "test_").replace("test_export_controls",
-                                                                                      "test_export")
+        name = Path(str(item.fspath)).stem.replace("test_regression_", "test_")
+        name = SHARED_GROUPS.get(name, name)
         item.add_marker(pytest.mark.xdist_group(name))
         groups.setdefault(name, []).append(item)
     if hasattr(config, "workerinput"):

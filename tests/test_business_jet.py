@@ -5,18 +5,15 @@ import pytest
 
 from flexsim import atmosphere
 from flexsim.equilibrium import FlightCondition, TrimSolver
-from flexsim.model.build import build_model
 from flexsim.model.linearize import linearize
-from flexsim.spec import load_aircraft
 from flexsim.stability.eigen import eigen
 from flexsim.stability.modes import classify
 from flexsim.structure.assembly import clamped_frequencies
 
 
 @pytest.fixture(scope="module")
-def jet(root):
-    spec = load_aircraft(root / "aircraft" / "business_jet.toml")
-    model = build_model(spec, "qs")
+def jet(business_jet_qs):
+    spec, model = business_jet_qs  # quasi-steady strips (conftest.py: shared with test_shapes)
     return spec, model, TrimSolver(model, "flexible", thrust_limits=False)
 
 

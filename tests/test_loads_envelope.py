@@ -99,10 +99,10 @@ mass_cases = [{name = "file"}, {name = "heavy", overrides = {"rigid.mass" = 950.
 '''
 
 
-def test_envelope_is_the_max_over_the_runs_and_names_the_case(tmp_path, root):
+def test_envelope_is_the_max_over_the_runs_and_names_the_case(tmp_path, root, trainer):
     """Every case run again on its own (its aircraft, trim, linear model and gust): the envelope's max and min of
     each output are the max and min over those runs, set by the case the entry names, and the .npz holds every
-    case's peaks."""
+    case's peaks. The file's mass case on the module's trainer (the same file, built apart from the run's)."""
     scen = _scenario(tmp_path, root, LOADS)
     assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     res = json.loads((tmp_path / "out" / "results.json").read_text())
@@ -119,8 +119,8 @@ def test_envelope_is_the_max_over_the_runs_and_names_the_case(tmp_path, root):
                         float(data["mach"][i]), float(data["H_m"][i]), float(data["U_ds_m_s"][i]),
                         str(data["sense"][i]))
         if case.mass_case not in models:
-            over = {} if case.mass_case == "file" else {"rigid.mass": 950.0}
-            models[case.mass_case] = build_model(load_aircraft(tmp_path / "trainer.toml", over), "qs")
+            models[case.mass_case] = trainer[1] if case.mass_case == "file" else build_model(
+                load_aircraft(tmp_path / "trainer.toml", {"rigid.mass": 950.0}), "qs")
         model = models[case.mass_case]
         key = (case.mass_case, case.speed_m_s)
         if key not in lins:

@@ -33,7 +33,7 @@ def hale(hale_model):
     model = hale_model
     tr = TrimSolver(model, "flexible").solve(FlightCondition("level", 25.0, RHO, altitude=20000.0))
     assert tr.converged
-    e = eigen(flexsim.linearize(model, tr, "UA"))
+    e = eigen(flexsim.linearize(model, tr, "UA", outputs=False, winds=False))  # the roots and vectors only
     omega1 = next(cs.omega1 for cs in model.structures if cs.component.name == "wing_right")
     return e, classify(e), omega1
 

@@ -60,9 +60,10 @@ def test_first_bending_and_torsion_shapes_are_the_analytic_ones(goland):
 
 
 @pytest.fixture(scope="module")
-def business_jet(root):
-    """aircraft/business_jet.toml, quasi-steady strips (the two tests below read it unchanged: one build)."""
-    return build_model(load_aircraft(root / "aircraft" / "business_jet.toml"), "qs")
+def business_jet(business_jet_qs):
+    """aircraft/business_jet.toml, quasi-steady strips (the two tests below and test_business_jet read it
+    unchanged: one build, conftest.py)."""
+    return business_jet_qs[1]
 
 
 def test_mirrored_halves_of_a_symmetric_mode_have_equal_flap_and_twist(business_jet):

@@ -10,7 +10,7 @@ from scipy import signal
 
 from flexsim.aero import gusts
 from flexsim.cli import main
-from flexsim.equilibrium import Condition, FlightCondition, clamped_equilibrium, trim
+from flexsim.equilibrium import Condition, clamped_equilibrium
 from flexsim.model.build import build_model
 from flexsim.model.linearize import full_linear_model, linearize
 from flexsim.simulate.linear_run import LinearSimulator, held_state_matrix, strip_wind_along_trim
@@ -71,11 +71,8 @@ def test_dryden_intensities_by_altitude():
 
 
 @pytest.fixture(scope="module")
-def trainer(root):
-    spec = load_aircraft(root / "tests" / "data" / "trainer.toml")
-    model = build_model(spec, "jones")
-    tr = trim(model, FlightCondition("level", 60.0, 1.225), "flexible")
-    return spec, model, tr
+def trainer(trainer_jones_trim):
+    return trainer_jones_trim  # (spec, model, trim): the trainer, Jones's strips, level at 60 m/s (conftest.py)
 
 
 def test_small_gust_nonlinear_equals_linear(trainer):
