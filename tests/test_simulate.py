@@ -76,10 +76,15 @@ def trainer(trainer_jones_trim):
 
 
 def test_small_gust_nonlinear_equals_linear(trainer):
+    """A gust of 1 % of the trim angle of attack: the nonlinear model's peak increments equal the linear model's
+    within 2 %, at the same times. CVODES at rtol 1e-7, atol 1e-9 (3.8 s of CPU against 10.2 s at 1e-8, 1e-10):
+    the peaks' ratios to the linear ones then differ from 1 by 5e-5 to 1.1e-4 (2.8e-5 to 4.7e-5 at the tighter
+    tolerances), the histories from the tighter march's by at most 3e-4 of their excursion: both far inside
+    the 2 % checked."""
     _, model, tr = trainer
     alpha = np.radians(tr.unknowns["alpha_deg"])
     g = [gusts.OneMinusCosine(0.01 * alpha * 60.0, 30.0, 15.0)]  # 1 % of the trim angle of attack
-    h = NonlinearSimulator(model, tr.p, tr.u, g, rtol=1e-8, atol=1e-10).run(tr.x, 2.0, 0.002)
+    h = NonlinearSimulator(model, tr.p, tr.u, g, rtol=1e-7, atol=1e-9).run(tr.x, 2.0, 0.002)
     lin = linearize(model, tr, "UA")
     hl = LinearSimulator(lin, 0.002).run(2.0, lambda t: np.zeros((len(model.controls), t.size)),
                                          strip_wind_along_trim(model, lin.point, g))
