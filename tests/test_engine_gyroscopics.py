@@ -224,14 +224,12 @@ def test_counter_rotating_twins_keep_the_mirror_symmetry_co_rotating_ones_break_
     """h is a pseudo-vector: the mirror image of a rotor h along x on the right wing spins the other way on the
     left wing. Such a pair keeps the mirror operator (symmetric views stay valid); a co-rotating pair couples
     pitch and yaw (-q e_y x h e_x = q h e_z), so the aircraft is not mirror-symmetric (no operator)."""
-    from flexsim.model.symmetry import mirror_operator
-
     spec = load_aircraft(root / "tests" / "data" / "stick_aircraft.toml")
 
-    def mirror(h_right, h_left):
+    def mirror(h_right, h_left):  # the model's mirror operator (its description's: symmetry.mirror_operator)
         engines = (replace(_engine(h_right, "wing_right", 3.0), name="right"),
                    replace(_engine(h_left, "wing_left", 3.0), name="left"))
-        return mirror_operator(build_model(replace(spec, engines=engines), "qs"))
+        return build_model(replace(spec, engines=engines), "qs").description.mirror
 
     assert mirror(0.0, 0.0) is not None
     assert mirror(5.0, -5.0) is not None

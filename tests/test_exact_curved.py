@@ -256,7 +256,6 @@ def test_hale_aircraft_with_prebent_wings(root):
     import tomllib
 
     from flexsim.equilibrium import FlightCondition, TrimSolver
-    from flexsim.model.symmetry import mirror_operator
 
     rho = 0.0889
     data = tomllib.loads((root / "aircraft" / "hale_aircraft.toml").read_text())
@@ -273,7 +272,7 @@ def test_hale_aircraft_with_prebent_wings(root):
         alpha_flexible[kappa] = flexible.unknowns["alpha_deg"]
         if kappa == 0.0:
             continue
-        assert mirror_operator(model) is not None
+        assert model.description.mirror is not None  # its mirror operator (symmetry.mirror_operator) found
         V = 33.0
         rigid = TrimSolver(model, "rigid").solve(FlightCondition("level", V, rho, 1.0, altitude=20000.0))
         assert rigid.converged
