@@ -97,21 +97,9 @@ def business_jet_qs(root):
     return spec, build_model(spec, "qs")
 
 
-@pytest.fixture(scope="session")
-def goland_dlm(root):
-    """(spec, model): aircraft/goland_wing.toml with the doublet lattice (the file's panels), read (not changed) by
-    test_dlm_model and test_dlm_time (one xdist group, SHARED_GROUPS): one build, its functions and its lattice's
-    tables made once."""
-    from flexsim.model.build import build_model
-    from flexsim.spec import load_aircraft
-
-    spec = load_aircraft(root / "aircraft" / "goland_wing.toml")
-    return spec, build_model(spec, theory="dlm")
-
-
 # modules that read one session fixture above run in one xdist group (the first named), so that it is made once
 SHARED_GROUPS = {"test_export_controls": "test_export", "test_simulate": "test_export",
-                 "test_shapes": "test_business_jet", "test_dlm_time": "test_dlm_model"}
+                 "test_shapes": "test_business_jet"}
 
 
 def pytest_collection_modifyitems(config, items):

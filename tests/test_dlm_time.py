@@ -29,8 +29,9 @@ def _lin(model, V):
 
 
 @pytest.fixture(scope="module")
-def goland(goland_dlm):
-    return goland_dlm  # (spec, model): Goland's wing with the doublet lattice (conftest.py, shared with test_dlm_model)
+def goland(root):
+    spec = load_aircraft(root / "aircraft/goland_wing.toml")
+    return spec, build_model(spec, theory="dlm")
 
 
 def pencil(y: np.ndarray, dt: float, order: int) -> np.ndarray:
