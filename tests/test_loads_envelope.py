@@ -99,10 +99,10 @@ mass_cases = [{name = "file"}, {name = "heavy", overrides = {"rigid.mass" = 950.
 '''
 
 
-def test_envelope_is_the_max_over_the_runs_and_names_the_case(tmp_path, root):
+def test_envelope_is_the_max_over_the_runs_and_names_the_case(tmp_path, root, trainer):
     """Every case run again on its own (its aircraft, trim, linear model and gust): the envelope's max and min of
     each output are the max and min over those runs, set by the case the entry names, and the .npz holds every
-    case's peaks."""
+    case's peaks. The file's mass case on the module's trainer (the same file, built apart from the run's)."""
     scen = _scenario(tmp_path, root, LOADS)
     assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet"]) == 0
     res = json.loads((tmp_path / "out" / "results.json").read_text())
@@ -119,8 +119,8 @@ def test_envelope_is_the_max_over_the_runs_and_names_the_case(tmp_path, root):
                         float(data["mach"][i]), float(data["H_m"][i]), float(data["U_ds_m_s"][i]),
                         str(data["sense"][i]))
         if case.mass_case not in models:
-            over = {} if case.mass_case == "file" else {"rigid.mass": 950.0}
-            models[case.mass_case] = build_model(load_aircraft(tmp_path / "trainer.toml", over), "qs")
+            models[case.mass_case] = trainer[1] if case.mass_case == "file" else build_model(
+                load_aircraft(tmp_path / "trainer.toml", {"rigid.mass": 950.0}), "qs")
         model = models[case.mass_case]
         key = (case.mass_case, case.speed_m_s)
         if key not in lins:
@@ -181,12 +181,14 @@ def test_small_gusts_give_the_same_envelope_nonlinear_and_linear(tmp_path, root)
     nonlinear terms are of second order in the amplitude (below 1e-4 of the increments at this amplitude,
     tests/test_simulate.py); the rest is the ETD2 truncation of the nonlinear runs: with the default 20 ms steps
     the largest difference is 2.0 %, with 10 ms 0.41 %, with 5 ms (used here) 0.025 %, so 0.2 % holds that with
-    a margin and fails for a truncation or a nonlinearity eight times larger."""
+    a margin and fails for a truncation or a nonlinearity eight times larger. The nonlinear runs in the test's own
+    process (--workers 1: the model, trim and right-hand side built once, not in two spawned workers; the same
+    runs, run_task either way); the tasks on other processes are test_study's (its Dask cluster)."""
     body = LOADS.replace('models = ["linear"]', 'models = ["linear", "nonlinear"]\nstep = 0.005').replace(
         "fg = 0.8", "amplitude = 0.06").replace('mass_cases = [{name = "file"}, {name = "heavy", overrides = '
                                                '{"rigid.mass" = 950.0}}]', "")
     scen = _scenario(tmp_path, root, body)
-    assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet", "--workers", "1"]) == 0
     res = json.loads((tmp_path / "out" / "results.json").read_text())
     lin, nl = (next(e for e in res["loads_envelope"] if e["model"] == m) for m in ("linear", "nonlinear"))
     assert lin["n_complete"] == nl["n_complete"] == lin["n_cases"] == 2 * 3 * 2
