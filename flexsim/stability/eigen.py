@@ -22,7 +22,7 @@ from ..linear.model import LinearModel
 
 @dataclass
 class Eigen:
-    values: np.ndarray  # (n,) complex, sorted by |Im| then Re
+    values: np.ndarray  # (n,) complex, sorted by |Im| then Re (a tie of the two blocks: symmetric first, sorted_order)
     vectors: np.ndarray  # (n, n) complex, on the linear model's coordinates, unit 2-norm columns
     linear: LinearModel  # what they are eigenpairs of
     _weighted: np.ndarray | None = field(default=None, repr=False, compare=False)
@@ -73,7 +73,8 @@ def eigen(lin: LinearModel, A: np.ndarray | None = None) -> Eigen:
                 wa, va = sla.eig(At[ns:, ns:]) if ns < At.shape[0] else (np.zeros(0), np.zeros((0, 0)))
             v = np.zeros((At.shape[0], At.shape[0]), complex)
             v[:ns, :ns], v[ns:, ns:] = vs, va
-            return _sorted(np.concatenate([ws, wa]), np.asarray(T @ v), lin)
+            block = np.concatenate([np.zeros(ws.size, int), np.ones(wa.size, int)])
+            return _sorted(np.concatenate([ws, wa]), np.asarray(T @ v), lin, block)
     with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
         w, v = sla.eig(A)
     return _sorted(w, v, lin)
@@ -90,7 +91,28 @@ def _decoupled(M: np.ndarray, ns: int) -> bool:
     return np.abs(M[ns:, :ns]).max(initial=0) <= scale and np.abs(M[:ns, ns:]).max(initial=0) <= scale
 
 
-def _sorted(w, v, lin) -> Eigen:
+TIE = 1e-12  # two eigenvalues of different blocks closer than this fraction of their size: equal by rounding
+
+
+def _sorted(w, v, lin, block: np.ndarray | None = None) -> Eigen:
     v = v / np.linalg.norm(v, axis=0, keepdims=True)
-    order = np.lexsort((w.real, np.abs(w.imag)))
+    order = sorted_order(w, block)
     return Eigen(w[order], v[:, order], lin)
+
+
+def sorted_order(w: np.ndarray, block: np.ndarray | None = None) -> np.ndarray:
+    """The order of ``w``: by |Im| then Re; with ``block`` (per value, 0 symmetric, 1 antisymmetric: the block whose
+    eigenproblem gave it) values of different blocks equal to within TIE of their size are ordered by block,
+    symmetric first, so that the order does not depend on rounding (e.g. the flying wing's two real aero-lag roots,
+    one per block, equal to 14 digits, whose order by value flipped with the trim's rounding; values that differ by
+    1e-10 of their size and more, as the flying wing's nearly equal lag roots, keep their order by value). A tie is
+    a run of neighbours in the |Im|-then-Re order, each within TIE of the one before in both |Im| and Re; within a
+    run, the values of one block keep that order. Without ``block`` (one eigenproblem): the plain order."""
+    order = np.lexsort((w.real, np.abs(w.imag)))
+    if block is None or w.size < 2:
+        return order
+    ws = w[order]
+    tol = TIE * np.maximum(np.abs(ws[1:]), np.abs(ws[:-1]))
+    tie = (np.abs(np.abs(ws[1:].imag) - np.abs(ws[:-1].imag)) <= tol) & (np.abs(ws[1:].real - ws[:-1].real) <= tol)
+    run = np.concatenate([[0], np.cumsum(~tie)])  # the run (of ties) of each sorted value
+    return order[np.lexsort((np.arange(w.size), np.asarray(block)[order], run))]
