@@ -75,7 +75,8 @@ class TrimSolver:
     (the flight-path angle becomes a trim unknown) and holds the throttle at zero. The objective is a small
     regularization; when the constraints outnumber the free variables (an aircraft without lateral
     controls, whose lateral equations hold by symmetry) the dynamic residuals become variables e with
-    r(z) = e and the objective 1/2 |e|^2. Either way the result is checked on the full scaled residual."""
+    r(z) = e and the objective 1/2 |e|^2, solved with its Gauss-Newton Hessian (the regularized equations with
+    IPOPT's limited-memory one). Either way the result is checked on the full scaled residual."""
 
     def __init__(self, model: Model, kind: str, thrust_limits: bool = True):
         import casadi as ca
@@ -139,18 +140,37 @@ class TrimSolver:
             scale = ca.SX.sym("scale", self.n_dyn)
             ps = ca.vertcat(par, scale)
             scaled = dyn / scale
+            opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-12,
+                    "ipopt.constr_viol_tol": 1e-12, "ipopt.max_iter": 200}
             if least_squares:  # residuals as extra variables e: min 1/2 |e|^2 s.t. r(z) = e
                 e = ca.SX.sym("e", self.n_dyn)
-                nlp = {"x": ca.vertcat(z, e), "p": ps, "f": 0.5 * ca.sumsqr(e), "g": ca.vertcat(scaled - e, kin)}
+                w = ca.vertcat(z, e)
+                nlp = {"x": w, "p": ps, "f": 0.5 * ca.sumsqr(e), "g": ca.vertcat(scaled - e, kin)}
+                opts["hess_lag"] = self._gauss_newton_hessian(w, ps)
             else:
                 nlp = {"x": z, "p": ps, "f": 1e-8 * ca.sumsqr(z[-1 - len(self.model.controls):]), "g": ca.vertcat(scaled, kin)}
-            opts = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes", "ipopt.tol": 1e-12,
-                    "ipopt.constr_viol_tol": 1e-12, "ipopt.max_iter": 200,
-                    "ipopt.hessian_approximation": "limited-memory"}
+                opts["ipopt.hessian_approximation"] = "limited-memory"
             name = f"trim_{self.kind}_{'least_squares' if least_squares else 'equations'}"
             self._solvers[least_squares] = self.model.functions.stored(
                 name, lambda: ca.nlpsol("trim", "ipopt", nlp, opts), sys.modules[__name__])
         return self._solvers[least_squares]
+
+    def _gauss_newton_hessian(self, w, ps):
+        """The least-squares form's Hessian of the Lagrangian, sigma diag(0 on z, 1 on e), the Gauss-Newton one
+        (Nocedal & Wright 2006, sec. 10.3 and 18.1): the Lagrangian sigma/2 |e|^2 + lambda^T [r(z)/s - e; kin(z)]
+        has the exact Hessian sigma on e plus the constraints' curvatures in z weighted by lambda; at a trim the
+        equations hold (e = 0 to rounding), stationarity in e gives lambda_dyn = sigma e = 0 and then in z
+        lambda_kin = 0 (the kinematic rows independent), so the curvature terms vanish: this Hessian is the exact
+        one at the solution (Newton's convergence near it) and needs no second derivatives of the model. The
+        limited-memory Hessian used before ran out of IPOPT's 200 iterations on every flying-wing model's first
+        trim (a symmetric aircraft without lateral controls: its lateral rows hold by symmetry and outnumber
+        the unknowns, so this form), its objective jumping by orders of magnitude, until Gauss-Newton polished it;
+        with this Hessian 12-20 iterations (20-130 m/s)."""
+        import casadi as ca
+
+        sigma, lam = ca.SX.sym("lam_f"), ca.SX.sym("lam_g", self.n_dyn + self.kin_n)
+        diagonal = ca.vertcat(ca.SX(self.n_z, 1), sigma * ca.SX.ones(self.n_dyn))  # structural zeros on z
+        return ca.Function("nlp_hess_l", [w, ps, sigma, lam], [ca.diag(diagonal)])
 
     def _jacobian(self):
         """(z, par) -> (dyn, kin, d[dyn; kin]/dz) (dense numpy), Gauss-Newton's jacobian: for models with exact
@@ -492,9 +512,10 @@ class TrimSolver:
                 break
             if stats.get("return_status") == "Maximum_Iterations_Exceeded":
                 # out of iterations, not stalled at 'acceptable': near a solution the dual infeasibility of the
-                # regularization can keep the quasi-Newton iteration going for all of max_iter twice more (the
-                # flying wing's first trims: 600 iterations, 16-19 s of CPU, then Gauss-Newton finished them);
-                # Gauss-Newton from here (quadratic near the solution) first, the restarts only if it fails
+                # equations form's regularization can keep its quasi-Newton iteration going for all of max_iter
+                # twice more (so did the least-squares form's before its Gauss-Newton Hessian: the flying wing's
+                # first trims, 600 iterations); Gauss-Newton from here (quadratic near the solution) first, the
+                # restarts only if it fails
                 found = self._newton(np.clip(z, lb[: self.n_z], ub[: self.n_z]), lb[: self.n_z], ub[: self.n_z],
                                      par, sc, kin_scale, tol, max_iter=20)
                 if found is not None:
@@ -505,8 +526,8 @@ class TrimSolver:
         if polished:
             stats = dict(stats, return_status=str(stats.get("return_status", "")) + " + Gauss-Newton polish")
         elif res > tol and np.all(np.isfinite(z)):
-            # IPOPT's least-squares form can stall near 1e-7 (limited-memory Hessian, equations that hold by
-            # symmetry, e.g. an aircraft without a rudder): Gauss-Newton from there converges quadratically
+            # IPOPT stalled short of the tolerance ('acceptable', restarts spent): Gauss-Newton from there
+            # converges quadratically where it is near a solution
             found = self._newton(np.clip(z, lb, ub), lb, ub, par, sc, kin_scale, tol, max_iter=20)
             if found is not None:
                 zp = found[0]
