@@ -55,7 +55,28 @@ def assign(prev_values, prev_vectors, values, vectors, W=None, distance_weight: 
     weighted vectors W @ vectors where they are known)."""
     c = cost(prev_values, prev_vectors, values, vectors, W, distance_weight, W_prev, W_cur)
     _, cols = linear_sum_assignment(c)
-    return cols
+    return _canonical(cols, np.asarray(prev_values), np.asarray(values))
+
+
+def conjugates(values: np.ndarray) -> np.ndarray:
+    """The index of each value's complex conjugate among ``values`` (equal to the bit, as a real eigenproblem
+    gives its pairs), the value's own index where it is real or has none."""
+    where = {complex(v): i for i, v in enumerate(values)}
+    return np.array([where.get(complex(v).conjugate(), i) if v.imag != 0 else i for i, v in enumerate(values)])
+
+
+def _canonical(cols: np.ndarray, prev_values: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """Of an optimal assignment and its mirror image (every root of both sets replaced by its conjugate: the cost
+    is unchanged, MAC and distance being the same for conjugated roots and vectors, so the mirror image is optimal
+    too), the one that sends the first row where they differ to the root of larger Im (then Re): where they differ
+    (real roots coalescing into a pair, a pair splitting onto two), which one linear_sum_assignment returns
+    depends on the rounding of the costs alone (exactly tied totals); this choice does not."""
+    mirrored = conjugates(values)[cols[conjugates(prev_values)]]
+    differ = np.flatnonzero(mirrored != cols)
+    if differ.size == 0:
+        return cols
+    a, b = values[cols[differ[0]]], values[mirrored[differ[0]]]
+    return cols if (a.imag, a.real) >= (b.imag, b.real) else mirrored
 
 
 def follow(ref_value: complex, ref_vector: np.ndarray, values, vectors, W=None, candidates=None,
