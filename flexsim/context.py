@@ -124,8 +124,13 @@ class RunContext(FunctionCache):
 
 def spec_key(spec) -> str:
     """A digest of an aircraft spec's content (its pickle: the same data give the same bytes), so that equal
-    specs that are different objects (sent to a worker process one task at a time) share one model."""
-    return hashlib.sha256(pickle.dumps(spec, protocol=4)).hexdigest()
+    specs that are different objects (sent to a worker process one task at a time) share one model. The file
+    values that made it (``overrides``, which equality ignores too) are left out: a study point or mass case
+    whose overrides give the aircraft of the file (or of another point) shares that aircraft's model."""
+    from dataclasses import replace
+
+    return hashlib.sha256(pickle.dumps(replace(spec, overrides=()) if spec.overrides else spec,
+                                       protocol=4)).hexdigest()
 
 
 _worker_run: RunContext | None = None
@@ -141,6 +146,16 @@ def worker_context() -> RunContext:
         if _worker_run is None or len(_worker_run._models) > MAX_WORKER_MODELS:
             _worker_run = RunContext()
         return _worker_run
+
+
+def adopt_worker_context(run: RunContext) -> None:
+    """Make ``run`` (a run's own context) this process's worker context: the study points a run with one worker
+    runs in its own process then find the models its steps built (a point whose aircraft is the file's, or a
+    loads step's mass case); worker processes and Dask workers keep their own. Dropped as worker_context drops
+    any (more than MAX_WORKER_MODELS models: a new one), and by release_worker_context."""
+    global _worker_run
+    with _worker_lock:
+        _worker_run = run
 
 
 def release_worker_context() -> None:

@@ -247,7 +247,7 @@ def _figures_done(results: Results, drawn) -> None:
 
 def _run(prep, out: Path, results: Results, progress, workers, scheduler, t_start: float, drawer=None,
          figures: bool = True) -> None:
-    from ..context import release_worker_context
+    from ..context import adopt_worker_context, release_worker_context
     from ..study import Interrupted, run_points
     from .context import StepContext
 
@@ -258,28 +258,32 @@ def _run(prep, out: Path, results: Results, progress, workers, scheduler, t_star
     run_steps(base, prep.specs, ctx)
     results.meta["wall_time_s"] = time.perf_counter() - t_start
     t0 = time.perf_counter()
-    for k, sd, points in prep.studies:
-        if progress:
-            progress(StudyStarted(sd.label, len(points)))
-
-        def done(i, r, sd=sd):
+    if prep.studies:
+        adopt_worker_context(ctx.run)  # points run here share this run's models (worker processes: their own)
+    try:
+        for k, sd, points in prep.studies:
             if progress:
-                progress(PointFinished(sd.label, i, not r.failures))
+                progress(StudyStarted(sd.label, len(points)))
 
-        sub = study_steps(scen, k)  # a point is sent what it needs, not paths to read (a worker may be elsewhere)
-        # each point's own dict of placements (small; a dict shared by every task would be scattered item by item)
-        placed = prep.placements.get(k) or [{} for _ in points]
-        args = [(str(prep.path), k, p, str(out.resolve()), sub, prep.files, dict(placed[i]))
-                for i, p in enumerate(points)]
-        try:
-            point_results = run_points(run_point, args, workers, scheduler, done)
-        except Interrupted as stop:
-            point_results = [stop.done.get(i) for i in range(len(points))]
-            ctx.figures = False  # stop soon: no study figure
+            def done(i, r, sd=sd):
+                if progress:
+                    progress(PointFinished(sd.label, i, not r.failures))
+
+            sub = study_steps(scen, k)  # a point is sent what it needs, not paths to read (a worker may be elsewhere)
+            # each point's own dict of placements (small; a dict shared by every task would be scattered item by item)
+            placed = prep.placements.get(k) or [{} for _ in points]
+            args = [(str(prep.path), k, p, str(out.resolve()), sub, prep.files, dict(placed[i]))
+                    for i, p in enumerate(points)]
+            try:
+                point_results = run_points(run_point, args, workers, scheduler, done)
+            except Interrupted as stop:
+                point_results = [stop.done.get(i) for i in range(len(points))]
+                ctx.figures = False  # stop soon: no study figure
+                _merge_study(results, scen, sd, points, point_results, ctx)
+                raise stop.cause from None
             _merge_study(results, scen, sd, points, point_results, ctx)
-            raise stop.cause from None
-        _merge_study(results, scen, sd, points, point_results, ctx)
-    release_worker_context()  # the points run here (one worker) leave no models behind
+    finally:
+        release_worker_context()  # the points run here (one worker) leave no models behind
     results.meta["study_wall_time_s"] = time.perf_counter() - t0
 
 
