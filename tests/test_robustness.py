@@ -239,17 +239,24 @@ def test_an_unreachable_scheduler_fails_fast(tmp_path):
     assert time.perf_counter() - t < 15
 
 
-def test_outputs_take_the_umask_and_steps_never_share_a_file(tmp_path):
+def test_outputs_take_the_umask_and_steps_never_share_a_file(tmp_path, monkeypatch):
     """Files get the permissions of the umask (0o027 here: 0o640); steps labelled "a/b" and "a b" write
-    distinct figures."""
+    distinct figures. The run is this process's, not a process of its own (the same files, without a second
+    import of flexsim): its umask set for the run and put back after, and read again as flexsim reads it once
+    at import (atomic._umask); the figure process the run spawns imports flexsim with it."""
     scen = tmp_path / "s.toml"
     text = SMALL.format(aircraft=ROOT / "aircraft" / "goland_wing.toml")
     scen.write_text(text.replace('label = "sweep"', 'label = "a/b"') + text.split("\n", 2)[2].replace(
         'label = "sweep"', 'label = "a b"'))
-    code = f"import os, sys; os.umask(0o027); from flexsim.cli import main; sys.exit(main(['run', {str(scen)!r}, " \
-           f"'--out', {str(tmp_path / 'out')!r}, '--quiet']))"
-    p = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
-    assert p.returncode == 0, p.stderr
+    from flexsim import atomic
+
+    before = os.umask(0o027)
+    try:
+        monkeypatch.setattr(atomic, "UMASK", atomic._umask())
+        rc, out = _cli("run", str(scen), "--out", str(tmp_path / "out"), "--quiet")
+    finally:
+        os.umask(before)
+    assert rc == 0, out
     res = json.loads((tmp_path / "out" / "results.json").read_text())
     assert len(res["figures"]) == len(set(res["figures"])) == 6
     modes = {(tmp_path / "out" / f).stat().st_mode & 0o777 for f in res["figures"] + ["results.json", "report.html"]}
