@@ -37,25 +37,14 @@ def _cli(*args) -> tuple[int, str]:
     return rc, err.getvalue() + out.getvalue()
 
 
-@pytest.fixture
-def figures_here(monkeypatch):
-    """The run's figures drawn in this process (FLEXSIM_FIGURE_PROCESS=0), not in a figure process each run spawns
-    (a new interpreter importing matplotlib per run): the same figures and failure entries, the start of that
-    process left to the tests of output folders, signals and the umask, where it is part of what they check."""
-    from flexsim.output.figure_worker import BACKGROUND_ENV
-
-    monkeypatch.setenv(BACKGROUND_ENV, "0")
-
-
 def test_the_corpus_is_large_enough():
     aircraft = len(list(CORPUS.glob("aircraft/*.toml"))) + len(list((ROOT / "tests/data/bad_aircraft").glob("*.toml")))
     assert aircraft >= 60 and len(list(CORPUS.glob("scenarios/*.toml"))) >= 25
 
 
 @pytest.mark.parametrize("path", CASES, ids=lambda p: f"{p.parent.name}/{p.stem}")
-def test_corpus_file(path, tmp_path, figures_here):
-    """check (and, for a valid scenario, run) gives the expected status and message, no traceback, in 10 s of CPU
-    (the figures drawn here included)."""
+def test_corpus_file(path, tmp_path):
+    """check (and, for a valid scenario, run) gives the expected status and message, no traceback, in 10 s of CPU."""
     code, fragment = _expect(path)
     t, wall = time.process_time(), time.perf_counter()
     rc, text = _cli("check", str(path))
@@ -218,14 +207,14 @@ def test_an_unusable_output_folder_is_exit_2_with_its_path(tmp_path, kind, monke
             subprocess.run(["umount", str(mnt)], capture_output=True)
 
 
-def test_output_paths_that_are_files_are_exit_2(tmp_path, figures_here):
+def test_output_paths_that_are_files_are_exit_2(tmp_path):
     scen = _small(tmp_path)
     for out in (scen, scen / "below"):
         rc, text = _cli("run", str(scen), "--out", str(out), "--quiet")
         assert rc == 2 and str(scen) in text and ("not a folder" in text or "is a file" in text), text
 
 
-def test_a_folder_in_use_is_refused_and_a_stale_lock_is_taken_over(tmp_path, figures_here):
+def test_a_folder_in_use_is_refused_and_a_stale_lock_is_taken_over(tmp_path):
     from flexsim.output.folder import LOCK
 
     scen, out = _small(tmp_path), tmp_path / "out"
@@ -242,7 +231,7 @@ def test_a_folder_in_use_is_refused_and_a_stale_lock_is_taken_over(tmp_path, fig
     assert rc == 0 and not (out / LOCK).exists(), text
 
 
-def test_an_unreachable_scheduler_fails_fast(tmp_path, figures_here):
+def test_an_unreachable_scheduler_fails_fast(tmp_path):
     scen = _study(tmp_path, n=2)
     t = time.perf_counter()
     rc, text = _cli("run", str(scen), "--out", str(tmp_path / "out"), "--quiet", "--scheduler", "tcp://127.0.0.1:9")
@@ -300,7 +289,7 @@ def test_the_report_embeds_only_this_runs_figures(tmp_path):
     assert html_text.count("<img") == 1
 
 
-def test_a_vanishing_chord_gives_no_false_flutter(tmp_path, figures_here):
+def test_a_vanishing_chord_gives_no_false_flutter(tmp_path):
     """Chord 1e-12 m: the aerodynamic loads vanish, the real parts sit at round-off about zero, and no method may
     report flutter there (the probe found 'flutter at 75 m/s' where Re went from -1.4e-16 to 0)."""
     path = CORPUS / "scenarios" / "chord_tiny_no_false_flutter.toml"
@@ -309,7 +298,7 @@ def test_a_vanishing_chord_gives_no_false_flutter(tmp_path, figures_here):
     assert rc == 0 and res["flutter"] and all(e["speed_m_s"] is None for e in res["flutter"]), res["flutter"]
 
 
-def test_a_study_label_that_looks_like_a_path_stays_in_the_folder(tmp_path, figures_here):
+def test_a_study_label_that_looks_like_a_path_stays_in_the_folder(tmp_path):
     path = CORPUS / "scenarios" / "study_label_with_a_path.toml"
     out = tmp_path / "deep" / "out"
     rc, text = _cli("run", str(path), "--out", str(out), "--quiet", "--workers", "1")
