@@ -36,3 +36,10 @@ def stop_pool(pool, wait: float = 2.0) -> None:
         p.kill()
     if procs:
         ready([p.sentinel for p in procs], wait)
+    # the pool's manager thread closes its wake-up pipe when it ends; if the interpreter exits first, the
+    # executor's exit hook (concurrent.futures.process._python_exit) can write to that pipe as the thread closes
+    # it, unlocked in CPython 3.11 ("OSError: [Errno 9] Bad file descriptor", printed at exit after an
+    # interrupt): so the thread is let end here, its processes being gone
+    thread = getattr(pool, "_executor_manager_thread", None)
+    if thread is not None and thread.is_alive():
+        thread.join(wait)
