@@ -351,7 +351,10 @@ def test_the_march_of_an_exact_model_iterates_well_inside_its_discretization_err
     """A march's mass-matrix iteration stops at ResidualRhs.tolerance(h) (1e-4 relative at 20 ms steps, as h^2
     below): on a trainer with exact wings (4 elements each, Jones lag states) through a 1-cos gust, the history
     it gives differs from the fully converged one (1e-9) by less than 2 % of the step's own discretization
-    error (the 20 ms march against a 5 ms one, both converged), in the body and the elastic states."""
+    error (the 20 ms march against a 5 ms one, both converged), in the body and the elastic states. The march
+    runs 1.2 s: the gust (2 H = 50 m from 15 m at 60 m/s) is over by 1.08 s and every group's largest
+    discretization error falls inside it (V 2.3e-3, omega 2.5e-4, q 4.4e-6, qd 2.4e-4 at 1.2 s, the same
+    figures as a 2 s march's), the iteration's part 1.3e-5 to 6.6e-5 of them in either march."""
     from flexsim.aero.gusts import OneMinusCosine
     from flexsim.equilibrium import FlightCondition
     from flexsim.model.linearize import linearize
@@ -367,10 +370,10 @@ def test_the_march_of_an_exact_model_iterates_well_inside_its_discretization_err
     A = lin.state_matrix()
     sim = NonlinearSimulator(model, tr.p, tr.u, [OneMinusCosine(3.0, 25.0, 15.0)], compiled=False)
     assert nonlinear.ResidualRhs.tolerance(0.02) == 1e-4
-    default = sim.run_etd(tr.x, A, 2.0, 0.01, step=0.02, lin=lin)
+    default = sim.run_etd(tr.x, A, 1.2, 0.01, step=0.02, lin=lin)
     monkeypatch.setattr(nonlinear.ResidualRhs, "TOL_20MS", 1e-9)
-    converged = sim.run_etd(tr.x, A, 2.0, 0.01, step=0.02, lin=lin)
-    fine = sim.run_etd(tr.x, A, 2.0, 0.005, step=0.005, lin=lin)
+    converged = sim.run_etd(tr.x, A, 1.2, 0.01, step=0.02, lin=lin)
+    fine = sim.run_etd(tr.x, A, 1.2, 0.005, step=0.005, lin=lin)
     assert default.complete and converged.complete and fine.complete
     lay = model.layout
     for group in ("V", "omega", "q", "qd"):

@@ -31,6 +31,13 @@ def bent(root):
     return model, eq
 
 
+@pytest.fixture(scope="module")
+def bent_lin(bent):
+    """The clamped linear model (view CW:wing) about the bent wing's 60 N equilibrium (two tests)."""
+    model, eq = bent
+    return flexsim.linearize(model, eq, "CW:wing")
+
+
 def _entities(path):
     """Entity path -> the record batches of its chunks (rerun's own reader)."""
     from rerun.chunk import RrdReader
@@ -138,7 +145,7 @@ def test_modal_aircraft_geometry_is_unchanged(root):
     assert d.nodes.shape == (3, 0, 3)
 
 
-def test_linear_model_of_the_bent_wing_exports_and_reads_back(bent, tmp_path):
+def test_linear_model_of_the_bent_wing_exports_and_reads_back(bent, bent_lin, tmp_path):
     """The clamped linear model of the wing about its 60 N equilibrium as .npz and .mat: A, B, C, D and the
     names read back equal, A = E^-1 J of that deformed state (its eigenvalues flexsim's modes, torsion well
     below the unloaded wing's 31 rad/s), and the operating point in the file is the bent state."""
@@ -147,7 +154,7 @@ def test_linear_model_of_the_bent_wing_exports_and_reads_back(bent, tmp_path):
     from flexsim.linear.export import read_mat, read_npz, state_space_data, write_mat, write_npz
 
     model, eq = bent
-    lin = flexsim.linearize(model, eq, "CW:wing")
+    lin = bent_lin
     d = state_space_data(lin)
     np.testing.assert_allclose(d.A, np.linalg.solve(lin.E, lin.J), rtol=1e-10, atol=1e-10 * np.abs(d.A).max())
     for write, read, name in ((write_npz, read_npz, "bent.npz"), (write_mat, read_mat, "bent.mat")):
@@ -231,7 +238,7 @@ def test_section_points_of_a_beam_on_a_parent_ride_on_the_parent(root):
         assert np.linalg.norm(r[-1] - r[-2]) == pytest.approx(0.5, rel=1e-12)
 
 
-def test_mode_shapes_about_the_bent_wing_are_its_exact_kinematics_linearized(bent):
+def test_mode_shapes_about_the_bent_wing_are_its_exact_kinematics_linearized(bent, bent_lin):
     """The linear model about the bent wing carries the mode-shape basis of its deformed state (the reported
     and drawn flap, chordwise and twist deflections of a mode): flap along the deformed upper-surface normal,
     twist about the deformed span axis. Against a second method, central differences of the exact section
@@ -241,7 +248,7 @@ def test_mode_shapes_about_the_bent_wing_are_its_exact_kinematics_linearized(ben
     from flexsim.stability.shapes import mode_shape
 
     model, eq = bent
-    lin = flexsim.linearize(model, eq, "CW:wing")
+    lin = bent_lin
     from flexsim.model.description import deformed_component_shapes
 
     flat = flexsim.linearize(model, clamped_equilibrium(model, Condition(0.0, 0.0, 1.0, 0.0, load_scale=0.0)),
