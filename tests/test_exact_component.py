@@ -7,7 +7,7 @@ modal beam."""
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
+from scipy.optimize import brentq, newton
 
 import flexsim
 from invariants import tumble_conserving
@@ -34,14 +34,17 @@ def elastica(p: float, follower: bool = False, stretch: float = 0.0) -> tuple[fl
         k0 = brentq(lambda k: shoot(k, 0.0)[1], 0.0, p * 1.001 + 1e-9, xtol=1e-14)
         th, _, x, z = shoot(k0, 0.0)
         return z, 1 - x
-    thL = 0.0
-    for _ in range(60):  # fixed point on the tip slope
-        k0 = brentq(lambda k: shoot(k, thL)[1], 0.0, 2 * p + 1e-9, xtol=1e-14)
-        new = shoot(k0, thL)[0]
-        if abs(new - thL) < 1e-13:
-            break
-        thL = new
-    th, _, x, z = shoot(k0, thL)
+    def root_curvature(thL):
+        return brentq(lambda k: shoot(k, thL)[1], 0.0, 2 * p + 1e-9, xtol=1e-14)
+
+    def slope_gap(thL):  # the tip slope the shooting gives less the one the follower force was turned by
+        return shoot(root_curvature(thL), thL)[0] - thL
+
+    # the tip slope by the secant method from the dead force's, to 1e-14 (a fixed-point iteration on it takes 38
+    # solves for the root curvature at p = 3, the secant 11, the answers the same to 2e-14); newton raises if
+    # it does not converge
+    thL = newton(slope_gap, slope_gap(0.0), tol=1e-14, maxiter=50)
+    th, _, x, z = shoot(root_curvature(thL), thL)
     return z, 1 - x
 
 
