@@ -176,6 +176,6 @@ def test_the_goland_wing_from_its_aircraft_file_vibrates_as_the_modal_beam(root)
     exact = StaticProblem(ExactBeam.from_component(c, 40)).frequencies()[:3]
     assert exact[:2] == pytest.approx(modal[:2], rel=5e-4)
     assert exact[2] == pytest.approx(modal[2], rel=3e-3)
-    uncoupled = StaticProblem(ExactBeam.from_component(c, 40)).beam
+    uncoupled = ExactBeam.from_component(c, 40)
     uncoupled.cg_offset = None  # without the offset the first torsion frequency changes: the coupling is real
     assert StaticProblem(uncoupled).frequencies()[1] != pytest.approx(exact[1], rel=1e-2)
