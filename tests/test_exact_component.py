@@ -7,7 +7,7 @@ modal beam."""
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from scipy.optimize import brentq
+from scipy.optimize import brentq, newton
 
 import flexsim
 from invariants import tumble_conserving
@@ -34,14 +34,17 @@ def elastica(p: float, follower: bool = False, stretch: float = 0.0) -> tuple[fl
         k0 = brentq(lambda k: shoot(k, 0.0)[1], 0.0, p * 1.001 + 1e-9, xtol=1e-14)
         th, _, x, z = shoot(k0, 0.0)
         return z, 1 - x
-    thL = 0.0
-    for _ in range(60):  # fixed point on the tip slope
-        k0 = brentq(lambda k: shoot(k, thL)[1], 0.0, 2 * p + 1e-9, xtol=1e-14)
-        new = shoot(k0, thL)[0]
-        if abs(new - thL) < 1e-13:
-            break
-        thL = new
-    th, _, x, z = shoot(k0, thL)
+    def root_curvature(thL):
+        return brentq(lambda k: shoot(k, thL)[1], 0.0, 2 * p + 1e-9, xtol=1e-14)
+
+    def slope_gap(thL):  # the tip slope the shooting gives less the one the follower force was turned by
+        return shoot(root_curvature(thL), thL)[0] - thL
+
+    # the tip slope by the secant method from the dead force's, to 1e-14 (a fixed-point iteration on it takes 38
+    # solves for the root curvature at p = 3, the secant 11, the answers the same to 2e-14); newton raises if
+    # it does not converge
+    thL = newton(slope_gap, slope_gap(0.0), tol=1e-14, maxiter=50)
+    th, _, x, z = shoot(root_curvature(thL), thL)
     return z, 1 - x
 
 
@@ -351,7 +354,10 @@ def test_the_march_of_an_exact_model_iterates_well_inside_its_discretization_err
     """A march's mass-matrix iteration stops at ResidualRhs.tolerance(h) (1e-4 relative at 20 ms steps, as h^2
     below): on a trainer with exact wings (4 elements each, Jones lag states) through a 1-cos gust, the history
     it gives differs from the fully converged one (1e-9) by less than 2 % of the step's own discretization
-    error (the 20 ms march against a 5 ms one, both converged), in the body and the elastic states."""
+    error (the 20 ms march against a 5 ms one, both converged), in the body and the elastic states. The march
+    runs 1.2 s: the gust (2 H = 50 m from 15 m at 60 m/s) is over by 1.08 s and every group's largest
+    discretization error falls inside it (V 2.3e-3, omega 2.5e-4, q 4.4e-6, qd 2.4e-4 at 1.2 s, the same
+    figures as a 2 s march's), the iteration's part 1.3e-5 to 6.6e-5 of them in either march."""
     from flexsim.aero.gusts import OneMinusCosine
     from flexsim.equilibrium import FlightCondition
     from flexsim.model.linearize import linearize
@@ -367,10 +373,10 @@ def test_the_march_of_an_exact_model_iterates_well_inside_its_discretization_err
     A = lin.state_matrix()
     sim = NonlinearSimulator(model, tr.p, tr.u, [OneMinusCosine(3.0, 25.0, 15.0)], compiled=False)
     assert nonlinear.ResidualRhs.tolerance(0.02) == 1e-4
-    default = sim.run_etd(tr.x, A, 2.0, 0.01, step=0.02, lin=lin)
+    default = sim.run_etd(tr.x, A, 1.2, 0.01, step=0.02, lin=lin)
     monkeypatch.setattr(nonlinear.ResidualRhs, "TOL_20MS", 1e-9)
-    converged = sim.run_etd(tr.x, A, 2.0, 0.01, step=0.02, lin=lin)
-    fine = sim.run_etd(tr.x, A, 2.0, 0.005, step=0.005, lin=lin)
+    converged = sim.run_etd(tr.x, A, 1.2, 0.01, step=0.02, lin=lin)
+    fine = sim.run_etd(tr.x, A, 1.2, 0.005, step=0.005, lin=lin)
     assert default.complete and converged.complete and fine.complete
     lay = model.layout
     for group in ("V", "omega", "q", "qd"):
