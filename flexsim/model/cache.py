@@ -13,6 +13,7 @@ from __future__ import annotations
 import casadi as ca
 
 from .functions import ModelFunctions, PlacedFunctions
+from .jacobian_form import JacobianRule
 
 
 class FunctionCache:
@@ -31,8 +32,6 @@ class FunctionCache:
         placement: functions.PlacedFunctions)."""
         key = id(model.symbols)
         if key not in self._functions:
-            from .jacobian_form import JacobianRule
-
             self._functions[key] = (model.symbols, ModelFunctions(model.symbols, model.layout, function_store(model),
                                                                   structure=model.structure,
                                                                   form=JacobianRule().form(model)))

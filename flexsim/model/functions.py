@@ -16,6 +16,7 @@ import casadi as ca
 import numpy as np
 
 from ..linear.states import StateLayout
+from .jacobian_form import JacobianForm
 from .kinematics import c_bi
 from .symbols import ModelSymbols
 
@@ -24,8 +25,6 @@ class ModelFunctions:
     """Lazily built CasADi functions of one model (see the module docstring)."""
 
     def __init__(self, sym: ModelSymbols, layout: StateLayout, store=None, structure=None, form=None):
-        from .jacobian_form import JacobianForm
-
         self._sym, self._layout = sym, layout
         # how dense("lin") builds the jacobians (jacobian_form.JacobianRule; default: the cut form where there is one)
         self._form = form if form is not None else (JacobianForm.BLOCKS if sym.blocks is not None
@@ -64,7 +63,6 @@ class ModelFunctions:
         symbols.ChainBlocks) gives lin's arrays from its local blocks (lin_from_blocks: the same numbers from
         functions whose size grows linearly with the elements), where its form is BLOCKS (jacobian_form.JacobianRule:
         not where a panel lattice couples every point of a small model)."""
-        from .jacobian_form import JacobianForm
         from .evaluate import DenseFunction
 
         if name in ("lin", "lin_states") and self._form is JacobianForm.BLOCKS:
