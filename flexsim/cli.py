@@ -21,7 +21,7 @@ from .wording import count
 
 
 def _check(path: str) -> str:
-    from .spec.load import read_toml
+    from .spec.toml_file import read_toml
 
     p = Path(path)
     if "step" in read_toml(p):

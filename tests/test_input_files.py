@@ -22,7 +22,7 @@ import pytest
 import flexsim
 from flexsim.cli import main
 from flexsim.errors import OutputError, SpecError
-from flexsim.spec.load import MAX_DEPTH, _depth, read_toml
+from flexsim.spec.toml_file import MAX_DEPTH, _depth, read_toml
 from flexsim.spec.toml_scan import nesting_problem
 from flexsim.structure.crossing import closest_approach
 from flexsim.structure.strain_beam import StrainBeam

@@ -12,7 +12,8 @@ from ..errors import SpecError
 from ..linear.views import View
 from ..spec import AircraftSpec, load_aircraft, typical_section
 from ..spec.limits import check_followed, check_states
-from ..spec.load import describe_error, read_toml
+from ..spec.load import describe_error
+from ..spec.toml_file import read_toml
 from .aero import step_aero
 from .schema import TYPE_TAGS, ScenarioFile, SectionTable, step_kind_names
 from .work import Work, check_work, scenario_work

@@ -4,8 +4,6 @@ from __future__ import annotations
 
 import difflib
 import math
-import os
-import tomllib
 from dataclasses import replace
 from pathlib import Path
 from typing import Any, get_args, get_origin
@@ -17,7 +15,7 @@ from pydantic_core import PydanticUndefined
 from ..errors import SpecError
 from .attachment import attach
 from .schema import AircraftFile, Invalid
-from .toml_scan import nesting_problem
+from .toml_file import read_toml
 from .types import (AircraftSpec, Component, Compressibility, ControlSurface, Downwash, Engine, LumpedMass,
                     PointLoad, Reference, RigidBody, SlenderBody, Station)
 
@@ -48,69 +46,6 @@ def _copy(x):
     if isinstance(x, dict):
         return {k: _copy(v) for k, v in x.items()}
     return [_copy(v) for v in x] if isinstance(x, list) else x
-
-
-MAX_FILE_BYTES = 1 << 20  # 1 MiB: the largest shipped file is 30 kB
-MAX_DEPTH = 16  # tables and arrays nested in one another
-
-
-def read_toml(path: str | Path) -> dict:
-    """The TOML file's data; an invalid path (paths.py), a missing, unreadable, special (FIFO, device), too large,
-    too deeply nested (a dotted key or brackets, found by a scan before parsing: toml_scan.py) or malformed file
-    raises SpecError naming it."""
-    import stat
-
-    from ..paths import path_problem, shown
-
-    problem = path_problem(path)
-    if problem is not None:
-        raise SpecError(f"{shown(path)}: the path {problem}")
-    try:
-        info = os.stat(path)
-    except FileNotFoundError:
-        raise SpecError(f"{path}: file not found") from None
-    except OSError as e:
-        raise SpecError(f"{path}: cannot read the file ({e.strerror})") from None
-    if not stat.S_ISREG(info.st_mode):
-        raise SpecError(f"{path}: not a regular file (a directory, FIFO or device cannot be read as TOML)")
-    if info.st_size > MAX_FILE_BYTES:
-        raise SpecError(f"{path}: the file is {info.st_size} bytes, more than the {MAX_FILE_BYTES} bytes allowed")
-    try:
-        with open(path, "rb") as f:
-            raw = f.read(MAX_FILE_BYTES + 1)
-        if len(raw) > MAX_FILE_BYTES:
-            raise SpecError(f"{path}: the file is more than the {MAX_FILE_BYTES} bytes allowed")
-        text = raw.decode("utf-8")
-        problem = nesting_problem(text, MAX_DEPTH)  # before parsing: the parser's cost grows faster than the text
-        if problem is not None:
-            raise SpecError(f"{path}: {problem}")
-        data = tomllib.loads(text)
-    except OSError as e:
-        raise SpecError(f"{path}: cannot read the file ({e.strerror})") from None
-    except UnicodeDecodeError:
-        raise SpecError(f"{path}: not a UTF-8 text file") from None
-    except tomllib.TOMLDecodeError as e:
-        raise SpecError(f"{path}: TOML syntax error: {e}") from None
-    except RecursionError:
-        raise SpecError(f"{path}: tables or arrays nested too deeply") from None
-    if _depth(data) > MAX_DEPTH:
-        raise SpecError(f"{path}: tables or arrays nested more than {MAX_DEPTH} deep")
-    return data
-
-
-def _depth(x, limit: int = MAX_DEPTH + 1) -> int:
-    """Nesting depth of tables and arrays (stops counting past ``limit``)."""
-    depth, level = 0, [x]
-    while level and depth <= limit:
-        depth += 1
-        nxt = []
-        for v in level:
-            if isinstance(v, dict):
-                nxt.extend(v.values())
-            elif isinstance(v, list):
-                nxt.extend(v)
-        level = [v for v in nxt if isinstance(v, (dict, list))]
-    return depth
 
 
 def aircraft_from_dict(data: dict, source: str | Path) -> AircraftSpec:

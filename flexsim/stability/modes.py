@@ -28,7 +28,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from ..linear.model import LinearModel
 from .eigen import Eigen
@@ -264,6 +263,8 @@ def _identify(kinds: list[tuple]) -> list[Mode]:
     # zero eigenvalues: each a distinct position/heading name by assignment on the state shares
     zeros = [i for i, k in enumerate(kinds) if k[0] == "zero"]
     if zeros:
+        from scipy.optimize import linear_sum_assignment  # here: only free aircraft have zero roots (tracking.py)
+
         cand = list(ZERO_NAMES)
         cost = np.array([[-kinds[i][2].get(c, 0.0) for c in cand] for i in zeros])
         rows, cols = linear_sum_assignment(cost)

@@ -12,7 +12,10 @@ pairs aeroelastic with structural modes.
 from __future__ import annotations
 
 import numpy as np
-from scipy.optimize import linear_sum_assignment
+
+# scipy.optimize (linear_sum_assignment) is imported where an assignment is made: it costs about 0.2 s of CPU to
+# import (its package loads linprog, scipy.fft and scipy.special), which a run without a sweep or a pairing (trim,
+# time, static and linearize steps, `flexsim check`) does not need.
 
 DISTANCE_WEIGHT = 2.0
 
@@ -53,6 +56,8 @@ def assign(prev_values, prev_vectors, values, vectors, W=None, distance_weight: 
            W_prev=None, W_cur=None) -> np.ndarray:
     """perm such that root perm[i] of (values, vectors) continues root i of the previous set (W_prev, W_cur: the
     weighted vectors W @ vectors where they are known)."""
+    from scipy.optimize import linear_sum_assignment
+
     c = cost(prev_values, prev_vectors, values, vectors, W, distance_weight, W_prev, W_cur)
     _, cols = linear_sum_assignment(c)
     return _canonical(cols, np.asarray(prev_values), np.asarray(values))
@@ -133,6 +138,8 @@ def follow_each(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.ndar
 
 def pair(a_vectors, b_vectors, W=None) -> tuple[dict[int, int], np.ndarray]:
     """Optimal one-to-one pairing of the columns of a with those of b by MAC alone: ({i: j}, MAC matrix)."""
+    from scipy.optimize import linear_sum_assignment
+
     m = mac(a_vectors, b_vectors, W)
     rows, cols = linear_sum_assignment(1.0 - m)
     return dict(zip(rows.tolist(), cols.tolist())), m
