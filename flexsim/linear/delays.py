@@ -15,7 +15,6 @@ from dataclasses import dataclass
 from math import factorial
 
 import numpy as np
-from scipy.signal import tf2ss
 
 from .model import LinearModel
 
@@ -89,7 +88,9 @@ def gust_delays(lin: LinearModel, order: int = 2, directions: tuple[str, ...] = 
     for t in unique:
         if order == 0 or t == 0.0:
             blocks.append((np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)), np.ones((1, 1))))
-        else:
+        else:  # scipy.signal imported here: 0.5 s of CPU, for a run that asks for delays only
+            from scipy.signal import tf2ss
+
             a, b, c, d = tf2ss(*pade_coefficients(float(t), int(order)))
             blocks.append((a, b, c, d))
     nd = len(directions)
