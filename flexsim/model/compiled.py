@@ -52,9 +52,12 @@ def auto_enabled() -> bool:
     return os.environ.get(ENV, "1").strip().lower() not in ("0", "false", "no", "off")
 
 
-def library(f: ca.Function, flags: tuple[str, ...] = FLAGS) -> Path:
-    """The cache path of ``f``'s library (the key: the function's serialization, CasADi version, flags)."""
-    key = hashlib.sha1("\n".join([f.serialize(), ca.__version__, " ".join(flags)]).encode()).hexdigest()[:20]
+def library(f: ca.Function, flags: tuple[str, ...] = FLAGS, serialized: str | None = None) -> Path:
+    """The cache path of ``f``'s library (the key: the function's serialization, CasADi version, flags);
+    ``serialized``: ``f.serialize()`` where the caller has it already (the quickstart's right-hand side and outputs:
+    21 MB of text, 0.45 s of CPU to serialize, once per run and not twice)."""
+    text = f.serialize() if serialized is None else serialized
+    key = hashlib.sha1("\n".join([text, ca.__version__, " ".join(flags)]).encode()).hexdigest()[:20]
     return cache_dir() / f"{f.name()}_{key}.so"
 
 
@@ -85,9 +88,10 @@ def build(serialized: str | Path, lib: str | Path, flags: tuple[str, ...] = FLAG
 
 def compiled(f: ca.Function, flags: tuple[str, ...] = FLAGS) -> ca.Function:
     """``f`` as an external function from a compiled library, compiled now (and cached) if it is not."""
-    lib = library(f, flags)
+    text = f.serialize()
+    lib = library(f, flags, text)
     if not lib.exists():
-        build(f.serialize(), lib, flags)
+        build(text, lib, flags)
     return ca.external(f.name(), str(lib))
 
 
@@ -109,9 +113,11 @@ def failed_reason(lib: Path) -> str | None:
         return None
 
 
-def compile_in_background(f: ca.Function, lib: Path, flags: tuple[str, ...] = FLAGS) -> bool:
-    """Start compiling ``f`` into ``lib`` in a detached process (niced, its own session, no terminal output)
-    unless one is already at it; True if a compile is (now) under way."""
+def compile_in_background(f: ca.Function, lib: Path, flags: tuple[str, ...] = FLAGS,
+                          serialized: str | None = None) -> bool:
+    """Start compiling ``f`` (``serialized``: its serialization, if the caller has it) into ``lib`` in a detached
+    process (niced, its own session, no terminal output) unless one is already at it; True if a compile is (now)
+    under way."""
     cc = compiler()
     if cc is None:
         return False
@@ -130,7 +136,7 @@ def compile_in_background(f: ca.Function, lib: Path, flags: tuple[str, ...] = FL
     src = lib.with_suffix(".casadi")
     try:
         part = src.with_suffix(f".{os.getpid()}.part")
-        part.write_text(f.serialize())
+        part.write_text(f.serialize() if serialized is None else serialized)
         os.replace(part, src)
         proc = subprocess.Popen(
             [sys.executable, "-m", "flexsim.model.compile_job", str(src), str(lib), str(lock), cc, *flags],
@@ -181,12 +187,13 @@ def compiled_or_pending(f: ca.Function, flags: tuple[str, ...] = FLAGS) -> tuple
     the background, no compiler, switched off, or the reason an earlier compile failed."""
     if not auto_enabled():
         return None, "virtual machine", None  # switched off on purpose: nothing to explain
-    lib = library(f, flags)
+    text = f.serialize()  # the library's key, and what a background compile reads
+    lib = library(f, flags, text)
     if lib.exists():
         return ca.external(f.name(), str(lib)), "compiled", lib
     why = failed_reason(lib)
     if why is not None:
         return None, f"virtual machine (compiling failed: {why})", None
-    if compile_in_background(f, lib, flags):
+    if compile_in_background(f, lib, flags, text):
         return None, "virtual machine (compiling in the background)", lib
     return None, "virtual machine (no C compiler)", None
