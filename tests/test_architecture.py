@@ -167,3 +167,60 @@ def test_the_analyses_import_only_numbers(package, allowed):
             used |= {t for t in _imports(m) if not (t == package or t.startswith(package + "."))}
             assert "import casadi" not in MODULES[m].read_text(), m
     assert all(ok(t) for t in used), sorted(t for t in used if not ok(t))
+
+
+def _loaded_with(module: str) -> tuple[set[str], set[str]]:
+    """(flexsim modules, other top-level names) that loading ``module`` imports: its statements outside functions,
+    classes and ``if TYPE_CHECKING:``, and those of the flexsim modules they load, transitively (a third-party
+    package's own imports are not followed)."""
+    seen, other, todo = set(), set(), [module]
+    while todo:
+        m = todo.pop()
+        if m in seen:
+            continue
+        seen.add(m)
+        parts = m.split(".")
+        todo += [".".join(parts[:i]) for i in range(1, len(parts))]  # the packages an import runs
+        path = MODULES[m]
+        package = m if path.name == "__init__.py" else m.rpartition(".")[0]
+        body = list(ast.parse(path.read_text()).body)
+        while body:
+            node = body.pop(0)
+            if isinstance(node, ast.If) and "TYPE_CHECKING" not in ast.unparse(node.test):
+                body += node.body + node.orelse
+            elif isinstance(node, ast.Try):
+                body += node.body + node.orelse + node.finalbody + [n for h in node.handlers for n in h.body]
+            elif isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else []))
+                names = [f"{base}.{a.name}" for a in node.names] if base else []
+            if not isinstance(node, (ast.Import, ast.ImportFrom)):
+                continue
+            for name in names:
+                if name.startswith("flexsim"):
+                    known = _known(name)
+                    if known:
+                        todo.append(known)
+                else:
+                    other.add(name)
+    return seen, other
+
+
+@pytest.mark.parametrize("roots, never", [
+    # `flexsim check` refusing a file before it reads it (spec/toml_file.py): no schemas, no numbers
+    (("flexsim.cli", "flexsim.spec.toml_file"), ("pydantic", "numpy", "scipy", "casadi")),
+    # a run's start-up and its steps: what only some runs use is imported where it is used (README "Loads
+    # envelopes and time to answer": scipy.optimize 0.2 s, scipy.signal 0.5-0.8 s, matplotlib, rerun, Dask)
+    (("flexsim.scenario.runner", "flexsim.scenario.loading", "flexsim.scenario.context",
+      *(f"flexsim.scenario.steps.{k}" for k in ("flutter", "linearize", "loads", "modes", "stability", "static", "time",
+                                                 "trim"))),
+     ("scipy.optimize", "scipy.signal", "scipy.interpolate", "matplotlib", "rerun", "pyarrow", "dask", "distributed",
+      "rich")),
+])
+def test_what_only_some_runs_use_is_not_imported_at_start_up(roots, never):
+    other = set().union(*(_loaded_with(r)[1] for r in roots))
+    bad = sorted(n for n in other if any(n == x or n.startswith(x + ".") for x in never))
+    assert not bad, bad
