@@ -92,7 +92,10 @@ def _parser() -> argparse.ArgumentParser:
     return ap
 
 
-def main(argv: list[str] | None = None) -> int:
+def main(argv: list[str] | None = None, context=None) -> int:
+    """The command line (argv None: sys.argv); its exit status. ``context``: the run context (flexsim.context.
+    RunContext) of a ``run`` command called from Python (scenario.runner.run: several runs in one process
+    sharing their models), by default a new one per run."""
     # one BLAS thread (small dense matrices: threads only contend); set before numpy is first imported
     for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
@@ -110,6 +113,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         args = _parser().parse_args(argv)
         args.started, args.finished = started, False  # finished: the run's results are written and complete
+        args.context = context
         try:
             if args.command != "run":
                 interrupts.release()
@@ -234,7 +238,7 @@ def _run_with(args, drawer) -> int:
                 console.log(escape(safe(event.text(), 400)))
     try:
         res = run(args.scenario, args.out, progress, args.workers, args.scheduler, figures=not args.no_figures,
-                  drawer=drawer)
+                  drawer=drawer, context=args.context)
         args.finished = True
     finally:
         if bar is not None:

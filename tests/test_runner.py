@@ -182,3 +182,43 @@ def test_results_json_has_every_category(tmp_path, root):
     (tmp_path / "s.toml").write_text(STUDY.format(gj=GJ).split("[[step]]\nkind = \"modes\"")[0])
     res = run(tmp_path / "s.toml", tmp_path / "out", workers=1).to_json()
     assert set(REGISTRY) <= set(res)
+
+
+TRIMS = """title = "trims"
+aircraft = "trainer.toml"
+
+[[step]]
+kind = "trim"
+label = "trims"
+aero = ["QS"]
+at_speeds = {speeds}
+"""
+
+
+def test_runs_sharing_a_run_context_build_once_and_give_the_same_results(tmp_path, root, monkeypatch):
+    """Two runs given one run context (runner.run's ``context``, the CLI's in Python) in one process: the second
+    builds no model and no trim solver (the first's serve it), and its results equal, bit for bit, those of the
+    same scenario run with a context of its own (a context keeps what is built, never a trim: the trims at
+    other speeds solved before change nothing)."""
+    from flexsim.context import RunContext
+    from flexsim.model import build
+    from flexsim.study import without_times
+
+    (tmp_path / "trainer.toml").write_text((root / "tests" / "data" / "trainer.toml").read_text())
+    (tmp_path / "a.toml").write_text(TRIMS.format(speeds="[40.0, 80.0]"))
+    (tmp_path / "b.toml").write_text(TRIMS.format(speeds="[60.0, 55.0]"))
+    built = []
+    real = build.build_model
+    monkeypatch.setattr(build, "build_model", lambda *a, **k: built.append(a[0].name) or real(*a, **k))
+    ctx = RunContext()
+    assert main(["run", str(tmp_path / "a.toml"), "--out", str(tmp_path / "a"), "--quiet", "--no-figures"],
+                context=ctx) == 0
+    models, solvers = dict(ctx._models), dict(ctx._solvers)
+    assert len(built) == len(models) == len(solvers) == 1
+    shared = run(tmp_path / "b.toml", tmp_path / "b", figures=False, context=ctx).to_json()
+    assert len(built) == 1 and ctx._models == models and ctx._solvers == solvers  # nothing built again
+    alone = run(tmp_path / "b.toml", tmp_path / "c", figures=False).to_json()
+    assert len(built) == 2  # a context of its own builds its own model
+    assert [t["speed_m_s"] for t in shared["trim"]] == [60.0, 55.0] and all(t["converged"] for t in shared["trim"])
+    for kind in REGISTRY:  # every record (the run's meta data aside: its times and folder)
+        assert json.dumps(without_times(shared[kind])) == json.dumps(without_times(alone[kind])), kind

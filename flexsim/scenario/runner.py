@@ -26,6 +26,7 @@ from ..results.compare import compare
 from .progress import PointFinished, StudyStarted
 
 if TYPE_CHECKING:
+    from ..context import RunContext
     from .context import StepContext
 
 # Imports: what writes the results after an interrupt is imported with this module (the CLI imports it while it
@@ -132,23 +133,29 @@ def run_point(scenario: str, study_index: int, point: dict, out: str, sub=None, 
 
 
 def run_scenario(path: str | Path, out: str | Path, progress: Callable | None = None, workers: int | None = None,
-                 scheduler: str | None = None, figures: bool = True) -> dict:
+                 scheduler: str | None = None, figures: bool = True, context: RunContext | None = None) -> dict:
     """Run a scenario file and write DIR/results.json, figures and the report; returns the results as
     results.json holds them (``run`` returns the typed Results).
 
     Steps named by a ``[[study]]`` run at every point of its grid (in worker processes, or on the Dask
-    cluster at ``scheduler``); the others run once."""
-    return run(path, out, progress, workers, scheduler, figures).to_json()
+    cluster at ``scheduler``); the others run once. ``context``: as for ``run``."""
+    return run(path, out, progress, workers, scheduler, figures, context=context).to_json()
 
 
 def run(path: str | Path, out: str | Path, progress: Callable | None = None, workers: int | None = None,
-        scheduler: str | None = None, figures: bool = True, drawer=None) -> Results:
+        scheduler: str | None = None, figures: bool = True, drawer=None, context: RunContext | None = None) -> Results:
     """As run_scenario, returning the typed Results. Before anything runs: the scenario, every aircraft and
     every study point are validated (as `flexsim check`), a scheduler is reached, and the output folder is
     checked and locked. On an interrupt (Ctrl-C, SIGTERM) at any moment the results of the finished steps and
     study points are written, the others marked as not run, and the interrupt goes on. Figures (unless
     ``figures`` is False) are drawn in a background process while the steps run (flexsim.output.figure_worker;
-    ``drawer``: one already started, as the CLI does before it imports the analyses)."""
+    ``drawer``: one already started, as the CLI does before it imports the analyses).
+
+    ``context``: the run context (flexsim.context.RunContext) whose models, trim solvers, evaluators and analyses
+    this run builds and reuses; by default a new one, so that a run keeps nothing after it ends. Runs given one
+    context in one process (several scenarios on the same aircraft) build each model, solver and evaluator
+    once: their results are those of runs with contexts of their own (the context keeps what is built, never a
+    trim or a state; tests/test_runner.py), and the context keeps every model until it is dropped."""
     t_start = time.perf_counter()
     path, out = Path(path), Path(out)
     folder = OutputFolder(out)
@@ -163,7 +170,7 @@ def run(path: str | Path, out: str | Path, progress: Callable | None = None, wor
             # a background process only where the caller started one (the CLI): a spawned process re-imports the
             # caller's main script, which an unguarded script must not have run twice
             drawer = (drawer or FigureWorker(background=False)) if figures else None
-            stopped = _analyses(prep, out, results, progress, workers, scheduler, t_start, drawer, figures)
+            stopped = _analyses(prep, out, results, progress, workers, scheduler, t_start, drawer, figures, context)
             interrupts.check()  # a signal not acted on yet: the run did not finish
             _finish(prep, out, results, t_start)
         except Exception:
@@ -210,12 +217,12 @@ def _prepare(path: Path, scheduler: str | None, results: Results):
 
 
 def _analyses(prep, out: Path, results: Results, progress, workers, scheduler, t_start: float, drawer,
-              figures: bool) -> FlexsimError | None:
+              figures: bool, context: RunContext | None = None) -> FlexsimError | None:
     """The steps and studies, then the wait for their figures; the error that stopped them (kept: what finished
     is written first), if any."""
     stopped = None
     try:
-        _run(prep, out, results, progress, workers, scheduler, t_start, drawer, figures)
+        _run(prep, out, results, progress, workers, scheduler, t_start, drawer, figures, context)
     except OSError as e:
         raise OutputError(f"{e.filename or out}: cannot write ({e.strerror or e})") from None
     except FlexsimError as e:  # e.g. the scheduler failed during a study: keep what finished
@@ -246,15 +253,15 @@ def _figures_done(results: Results, drawn) -> None:
 
 
 def _run(prep, out: Path, results: Results, progress, workers, scheduler, t_start: float, drawer=None,
-         figures: bool = True) -> None:
+         figures: bool = True, context: RunContext | None = None) -> None:
     from ..context import adopt_worker_context, release_worker_context
     from ..study import Interrupted, run_points
     from .context import StepContext
 
     scen = prep.scenario
     base = scen.model_copy(update={"step": prep.steps})
-    ctx = StepContext(base, out, results, progress=progress, figures=figures, drawer=drawer, workers=workers,
-                      scheduler=scheduler, files=prep.files)
+    ctx = StepContext(base, out, results, run=context, progress=progress, figures=figures, drawer=drawer,
+                      workers=workers, scheduler=scheduler, files=prep.files)
     run_steps(base, prep.specs, ctx)
     results.meta["wall_time_s"] = time.perf_counter() - t_start
     t0 = time.perf_counter()
