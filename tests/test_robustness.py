@@ -30,10 +30,27 @@ def _expect(path: Path) -> tuple[int, str]:
     return int(m.group(1)), m.group(2)
 
 
+RUNS = None  # the run context of this module's in-process runs (_one_run_context)
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _one_run_context():
+    """One run context (flexsim.context.RunContext) for every run of this module (``flexsim.cli.main``'s
+    ``context``): the corpus's scenarios on one aircraft share its model, trim solver and evaluators instead of
+    building them once per file; a run's results do not depend on what its context built before
+    (tests/test_runner.py). Dropped after the module."""
+    from flexsim.context import RunContext
+
+    global RUNS
+    RUNS = RunContext()
+    yield
+    RUNS = None
+
+
 def _cli(*args) -> tuple[int, str]:
     err, out = io.StringIO(), io.StringIO()
     with contextlib.redirect_stderr(err), contextlib.redirect_stdout(out):
-        rc = main(list(args))
+        rc = main(list(args), context=RUNS)
     return rc, err.getvalue() + out.getvalue()
 
 

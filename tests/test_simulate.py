@@ -75,7 +75,12 @@ def trainer(trainer_jones_trim):
     return trainer_jones_trim  # (spec, model, trim): the trainer, Jones's strips, level at 60 m/s (conftest.py)
 
 
-def test_small_gust_nonlinear_equals_linear(trainer):
+@pytest.fixture(scope="module")
+def trainer_lin(trainer_jones_ua):
+    return trainer_jones_ua[1]  # its UA linear model at the trim (conftest.py: made once, read by several modules)
+
+
+def test_small_gust_nonlinear_equals_linear(trainer, trainer_lin):
     """A gust of 1 % of the trim angle of attack: the nonlinear model's peak increments equal the linear model's
     within 2 %, at the same times. CVODES at rtol 1e-7, atol 1e-9 (3.8 s of CPU against 10.2 s at 1e-8, 1e-10):
     the peaks' ratios to the linear ones then differ from 1 by 5e-5 to 1.1e-4 (2.8e-5 to 4.7e-5 at the tighter
@@ -85,7 +90,7 @@ def test_small_gust_nonlinear_equals_linear(trainer):
     alpha = np.radians(tr.unknowns["alpha_deg"])
     g = [gusts.OneMinusCosine(0.01 * alpha * 60.0, 30.0, 15.0)]  # 1 % of the trim angle of attack
     h = NonlinearSimulator(model, tr.p, tr.u, g, rtol=1e-7, atol=1e-9).run(tr.x, 2.0, 0.002)
-    lin = linearize(model, tr, "UA")
+    lin = trainer_lin
     hl = LinearSimulator(lin, 0.002).run(2.0, lambda t: np.zeros((len(model.controls), t.size)),
                                          strip_wind_along_trim(model, lin.point, g))
     assert h.complete and hl.complete and h.t.size == hl.t.size
@@ -99,8 +104,10 @@ def test_free_motion_conserves_energy_and_momentum(root):
     """No aerodynamics, gravity or damping: T + U, the inertial linear momentum and the angular momentum about
     the inertial origin are constant over 10 s of tumbling and vibrating. The fin bends in its first shape only:
     its second (1230 rad/s, the wings' highest 200) would set the march's steps at this tolerance (22 s of CPU
-    against 9 s); the laws hold for any set of shapes (measured drifts: energy 1.3e-8, momenta 4e-11 and 1.4e-8;
-    with the fin's second shape 6.6e-7, 3e-12, 1.3e-9)."""
+    against 9 s); the laws hold for any set of shapes (measured drifts at rtol = atol = 1e-10: energy 1.3e-8,
+    momenta 4e-11 and 1.4e-8; with the fin's second shape 6.6e-7, 3e-12, 1.3e-9). CVODES at rtol = atol = 1e-9
+    (its 10 s march 40 % cheaper than at 1e-10): drifts 7.4e-8, 2.6e-10 and 8.5e-8, the march's own error still
+    a twelfth of the 1e-6 checked."""
     spec = load_aircraft(root / "tests" / "data" / "stick_aircraft.toml")
     # the body with two wings and a fin: asymmetric enough to tumble, small enough to integrate tightly
     comps = tuple(replace(c, n_flap=1 if c.name == "fin" else 2, n_chord=0, n_torsion=1, parent=None, parent_s=0.0,
@@ -115,7 +122,7 @@ def test_free_motion_conserves_energy_and_momentum(root):
     x0[lay.groups["omega"]] = [0.8, -0.5, 0.6]
     x0[lay.groups["q"]] = 0.02 * rng.standard_normal(lay.groups["q"].size)
     x0[lay.groups["qd"]] = 0.5 * rng.standard_normal(lay.groups["qd"].size)
-    sim = NonlinearSimulator(model, [0.0, 1.0, 0.0], np.zeros(len(model.controls)), rtol=1e-10, atol=1e-10)
+    sim = NonlinearSimulator(model, [0.0, 1.0, 0.0], np.zeros(len(model.controls)), rtol=1e-9, atol=1e-9)
     h = sim.run(x0, 10.0, 0.05)
     assert h.complete
     E, P, H = energy_and_momenta(model, h.x)
@@ -232,13 +239,13 @@ limits = {tip_fraction = 0.01}
     assert not bool(data["complete"]) and 1 < data["t"].size < 201
 
 
-def test_exponential_integrator_matches_cvodes(trainer):
+def test_exponential_integrator_matches_cvodes(trainer, trainer_lin):
     """The default scheme (ETD2 with 10 ms steps, exact linear part) against adaptive BDF at tight tolerance."""
     _, model, tr = trainer
     g = [gusts.OneMinusCosine(3.0, 25.0, 15.0)]
     sim = NonlinearSimulator(model, tr.p, tr.u, g, rtol=1e-9, atol=1e-11)
     ref = sim.run(tr.x, 1.5, 0.002, chunk=750)
-    lin = linearize(model, tr, "UA")
+    lin = trainer_lin
     A = lin.state_matrix()
     etd = sim.run_etd(tr.x, A, 1.5, 0.002, step=0.01, lin=lin)
     assert etd.complete and etd.t.size == ref.t.size and etd.extra["outputs"].startswith("linear")
@@ -248,7 +255,7 @@ def test_exponential_integrator_matches_cvodes(trainer):
         assert np.sqrt(np.mean((a - b) ** 2)) < 5e-3 * np.abs(a).max(), name  # the whole history
 
 
-def test_interpolated_output_remainder_matches_the_exact_outputs(trainer):
+def test_interpolated_output_remainder_matches_the_exact_outputs(trainer, trainer_lin):
     """ETD outputs (exact linear part + nonlinear remainder interpolated between step ends) against the full
     nonlinear output function at every sample of the same march: a short, strong gust (H = 10 m, 5 m/s: a
     0.33 s encounter at 60 m/s, against 10 ms steps) and an elevator doublet whose jumps fall between step
@@ -260,7 +267,7 @@ def test_interpolated_output_remainder_matches_the_exact_outputs(trainer):
     g = [gusts.OneMinusCosine(5.0, 10.0, 15.0)]
     inputs = InputSet((ControlInput("elevator", "doublet", np.radians(2.0), 0.3037, 0.2513),))
     sim = NonlinearSimulator(model, tr.p, tr.u, g, inputs)
-    lin = linearize(model, tr, "UA")
+    lin = trainer_lin
     A = lin.state_matrix()
     fast = sim.run_etd(tr.x, A, 1.5, 0.002, step=0.01, lin=lin)
     exact = sim.run_etd(tr.x, A, 1.5, 0.002, step=0.01, lin=lin, exact_outputs=True)
@@ -290,7 +297,7 @@ def test_recording_quaternions_are_the_body_to_inertial_rotations():
         np.testing.assert_allclose(Rotation.from_quat(qk).as_matrix(), np.array(c_bi(th)).T, atol=1e-14)
 
 
-def test_compiled_right_hand_side_equals_the_virtual_machine(trainer, tmp_path, monkeypatch):
+def test_compiled_right_hand_side_equals_the_virtual_machine(trainer, trainer_lin, tmp_path, monkeypatch):
     """The ETD march with the parametric right-hand side compiled to machine code (cached library) gives the
     virtual machine's right-hand side to rounding and the same history; without a C compiler it falls back
     and says so."""
@@ -302,7 +309,7 @@ def test_compiled_right_hand_side_equals_the_virtual_machine(trainer, tmp_path, 
     _, model, tr = trainer
     g = [gusts.OneMinusCosine(5.0, 10.0, 15.0)]
     inputs = InputSet((ControlInput("elevator", "doublet", np.radians(2.0), 0.3, 0.25),))
-    lin = linearize(model, tr, "UA")
+    lin = trainer_lin
     A = lin.state_matrix()
     vm = NonlinearSimulator(model, tr.p, tr.u, g, inputs)
     fast = NonlinearSimulator(model, tr.p, tr.u, g, inputs, compiled=True)
