@@ -44,6 +44,17 @@ def test_chunked_recurrence_equals_the_plain_recurrence():
 
 
 @pytest.fixture(scope="module")
+def runs():
+    """The run context (flexsim.context.RunContext) of this module's scenario runs (``flexsim.cli.main``'s
+    ``context``): the runs on the trainer share its models (the file's and the heavy mass case's), trim solvers
+    and evaluators; a run's results do not depend on what its context built before (tests/test_runner.py). The
+    checks' own models (the ``trainer`` fixture, each case's re-run) are built apart from it."""
+    from flexsim.context import RunContext
+
+    return RunContext()
+
+
+@pytest.fixture(scope="module")
 def trainer(root):
     spec = load_aircraft(root / "tests" / "data" / "trainer.toml")
     model = build_model(spec, "qs")
@@ -99,12 +110,12 @@ mass_cases = [{name = "file"}, {name = "heavy", overrides = {"rigid.mass" = 950.
 '''
 
 
-def test_envelope_is_the_max_over_the_runs_and_names_the_case(tmp_path, root, trainer):
+def test_envelope_is_the_max_over_the_runs_and_names_the_case(tmp_path, root, trainer, runs):
     """Every case run again on its own (its aircraft, trim, linear model and gust): the envelope's max and min of
     each output are the max and min over those runs, set by the case the entry names, and the .npz holds every
     case's peaks. The file's mass case on the module's trainer (the same file, built apart from the run's)."""
     scen = _scenario(tmp_path, root, LOADS)
-    assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet"]) == 0
+    assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet"], context=runs) == 0
     res = json.loads((tmp_path / "out" / "results.json").read_text())
     (e,) = res["loads_envelope"]
     assert e["n_cases"] == e["n_complete"] == 2 * 2 * 3 * 2 and not res["failures"]
@@ -123,13 +134,13 @@ def test_envelope_is_the_max_over_the_runs_and_names_the_case(tmp_path, root, tr
                 load_aircraft(tmp_path / "trainer.toml", {"rigid.mass": 950.0}), "qs")
         model = models[case.mass_case]
         key = (case.mass_case, case.speed_m_s)
-        if key not in lins:
+        if key not in lins:  # one trim, linear model and its discretization (LinearSimulator) per aircraft and speed
             tr = trim(model, FlightCondition("level", case.speed_m_s, 1.225), "flexible")
-            lins[key] = (tr, linearize(model, tr, "UA"))
-        tr, lin = lins[key]
+            lin = linearize(model, tr, "UA")
+            lins[key] = (tr, lin, LinearSimulator(lin, 0.005))
+        tr, lin, sim = lins[key]
         g = gust_of(case, _gust_table(), model, tr.x[model.layout.groups["R"]])
-        h = LinearSimulator(lin, 0.005).run(2.0, lambda t: np.zeros((len(model.controls), t.size)),
-                                            strip_wind_along_trim(model, lin.point, [g]))
+        h = sim.run(2.0, lambda t: np.zeros((len(model.controls), t.size)), strip_wind_along_trim(model, lin.point, [g]))
         peaks[i] = {n: (h.output(n).max(), h.output(n).min()) for n in names}
     checked = 0
     for o in e["envelope"]:  # the symmetric loads (the fin's are zero to round-off in a vertical gust)
@@ -157,12 +168,12 @@ def _gust_table():
     return LoadsGustTable(H=[9.14, 40.0, 106.7], fg=0.8)
 
 
-def test_runs_stopped_at_a_limit_are_failures_not_envelope_values(tmp_path, root):
+def test_runs_stopped_at_a_limit_are_failures_not_envelope_values(tmp_path, root, runs):
     """A load-factor limit inside the envelope: the cases that reach it stop, are failure entries (exit status 3)
     and are left out of the envelope, whose max stays below the limit."""
     scen = _scenario(tmp_path, root, LOADS.replace('models = ["linear"]', 'models = ["linear"]\nlimits = '
                                                    '{load_factor = 2.2}'))
-    assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet"]) == 3
+    assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet"], context=runs) == 3
     res = json.loads((tmp_path / "out" / "results.json").read_text())
     (e,) = res["loads_envelope"]
     stopped = e["n_cases"] - e["n_complete"]
@@ -175,7 +186,7 @@ def test_runs_stopped_at_a_limit_are_failures_not_envelope_values(tmp_path, root
     assert (~data["complete"]).sum() == stopped
 
 
-def test_small_gusts_give_the_same_envelope_nonlinear_and_linear(tmp_path, root):
+def test_small_gusts_give_the_same_envelope_nonlinear_and_linear(tmp_path, root, runs):
     """At gust amplitudes of 1 % of the trim angle of attack (0.01 alpha V ~ 0.06 m/s), the nonlinear model's
     envelope increments equal the linear model's (0.2 %), set by the same cases where there is no near tie. The
     nonlinear terms are of second order in the amplitude (below 1e-4 of the increments at this amplitude,
@@ -188,7 +199,7 @@ def test_small_gusts_give_the_same_envelope_nonlinear_and_linear(tmp_path, root)
         "fg = 0.8", "amplitude = 0.06").replace('mass_cases = [{name = "file"}, {name = "heavy", overrides = '
                                                '{"rigid.mass" = 950.0}}]', "")
     scen = _scenario(tmp_path, root, body)
-    assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet", "--workers", "1"]) == 0
+    assert main(["run", str(scen), "--out", str(tmp_path / "out"), "--quiet", "--workers", "1"], context=runs) == 0
     res = json.loads((tmp_path / "out" / "results.json").read_text())
     lin, nl = (next(e for e in res["loads_envelope"] if e["model"] == m) for m in ("linear", "nonlinear"))
     assert lin["n_complete"] == nl["n_complete"] == lin["n_cases"] == 2 * 3 * 2
