@@ -125,12 +125,14 @@ class RunContext(FunctionCache):
 def spec_key(spec) -> str:
     """A digest of an aircraft spec's content (its pickle: the same data give the same bytes), so that equal
     specs that are different objects (sent to a worker process one task at a time) share one model. The file
-    values that made it (``overrides``, which equality ignores too) are left out: a study point or mass case
-    whose overrides give the aircraft of the file (or of another point) shares that aircraft's model."""
+    values that made it (``overrides``, which equality ignores too) and the path it was read from (``source``: no
+    model reads it) are left out: a study point or mass case whose overrides give the aircraft of the file (or of
+    another point) shares that aircraft's model, and so do the same aircraft read from two copies of its file
+    (runs sharing a run context)."""
     from dataclasses import replace
 
-    return hashlib.sha256(pickle.dumps(replace(spec, overrides=()) if spec.overrides else spec,
-                                       protocol=4)).hexdigest()
+    return hashlib.sha256(pickle.dumps(replace(spec, overrides=(), source=None) if spec.overrides or spec.source
+                                       else spec, protocol=4)).hexdigest()
 
 
 _worker_run: RunContext | None = None

@@ -199,14 +199,18 @@ def test_runs_sharing_a_run_context_build_once_and_give_the_same_results(tmp_pat
     """Two runs given one run context (runner.run's ``context``, the CLI's in Python) in one process: the second
     builds no model and no trim solver (the first's serve it), and its results equal, bit for bit, those of the
     same scenario run with a context of its own (a context keeps what is built, never a trim: the trims at
-    other speeds solved before change nothing)."""
+    other speeds solved before change nothing). The second run reads a copy of the aircraft file: a model is
+    the aircraft's content's, not its path's (context.spec_key)."""
     from flexsim.context import RunContext
     from flexsim.model import build
     from flexsim.study import without_times
 
-    (tmp_path / "trainer.toml").write_text((root / "tests" / "data" / "trainer.toml").read_text())
+    for folder in (tmp_path, tmp_path / "copy"):  # the second run reads a copy of the aircraft file
+        folder.mkdir(exist_ok=True)
+        (folder / "trainer.toml").write_text((root / "tests" / "data" / "trainer.toml").read_text())
     (tmp_path / "a.toml").write_text(TRIMS.format(speeds="[40.0, 80.0]"))
     (tmp_path / "b.toml").write_text(TRIMS.format(speeds="[60.0, 55.0]"))
+    (tmp_path / "copy" / "b.toml").write_text(TRIMS.format(speeds="[60.0, 55.0]"))
     built = []
     real = build.build_model
     monkeypatch.setattr(build, "build_model", lambda *a, **k: built.append(a[0].name) or real(*a, **k))
@@ -215,7 +219,7 @@ def test_runs_sharing_a_run_context_build_once_and_give_the_same_results(tmp_pat
                 context=ctx) == 0
     models, solvers = dict(ctx._models), dict(ctx._solvers)
     assert len(built) == len(models) == len(solvers) == 1
-    shared = run(tmp_path / "b.toml", tmp_path / "b", figures=False, context=ctx).to_json()
+    shared = run(tmp_path / "copy" / "b.toml", tmp_path / "b", figures=False, context=ctx).to_json()
     assert len(built) == 1 and ctx._models == models and ctx._solvers == solvers  # nothing built again
     alone = run(tmp_path / "b.toml", tmp_path / "c", figures=False).to_json()
     assert len(built) == 2  # a context of its own builds its own model
