@@ -138,7 +138,9 @@ def test_local_processes_and_dask_agree(tmp_path, root, monkeypatch):
     Over 60 s on a loaded machine (262 s at load 20 on 2 cores): a cluster of three processes (scheduler and two
     workers, each importing dask, the workers then flexsim) is started, and each scenario is run
     here for the reference; the study is three points of the modal Goland wing and the loads the trainer's
-    four cases of 0.5 s, the smallest that still send every kind of task."""
+    four cases of 0.5 s, the smallest that still send every kind of task. The loads scenario's two runs share
+    one run context in this process (its models and trim solvers built once); the cluster's tasks are made on
+    its workers, in their own contexts."""
     scen = _write(tmp_path, root)
     monkeypatch.chdir(tmp_path)
     rel = scen.name  # relative to this process's folder, which the workers do not share
@@ -146,10 +148,15 @@ def test_local_processes_and_dask_agree(tmp_path, root, monkeypatch):
     pool = run_scenario(rel, tmp_path / "b", workers=2)
     (tmp_path / "trainer.toml").write_text((root / "tests" / "data" / "trainer.toml").read_text())
     (tmp_path / "loads.toml").write_text(LOADS_STUDY)
-    loads_here = run_scenario("loads.toml", tmp_path / "d", workers=1)
+    # the loads scenario's two runs share this process's run context (models, trim solvers): what they compare
+    # is made apart, in this process (d) and on the cluster's workers (e: their own contexts)
+    from flexsim.context import RunContext
+
+    here = RunContext()
+    loads_here = run_scenario("loads.toml", tmp_path / "d", workers=1, context=here)
     with dask_cluster(tmp_path / "cluster") as address:
         dask = run_scenario(rel, "c", scheduler=address)
-        loads_dask = run_scenario("loads.toml", "e", scheduler=address)
+        loads_dask = run_scenario("loads.toml", "e", scheduler=address, context=here)
     assert not dask["failures"], dask["failures"]
     # loads: the nonlinear tasks of a step on the cluster, and a study point's mass cases made on a worker
     assert not loads_here["failures"] and not loads_dask["failures"], loads_dask["failures"]
