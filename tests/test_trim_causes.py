@@ -24,13 +24,24 @@ NARROW = {"component.htail_right.control.elevator_right.max_deg": 2.0,
 
 
 @pytest.fixture(scope="module")
-def sailplane(root):
-    return build_model(load_aircraft(root / "tests" / "data" / "sailplane.toml"), "qs")
+def runs():
+    """One run context (flexsim.context.RunContext) for the module's models and its scenario runs
+    (``flexsim.cli.main``'s ``context``): the runs on the trainer and the sailplane take the quasi-steady models
+    the fixtures below built (the same build_model, one per aircraft); a run's results do not depend on what its
+    context built before (tests/test_runner.py)."""
+    from flexsim.context import RunContext
+
+    return RunContext()
 
 
 @pytest.fixture(scope="module")
-def trainer(root):
-    return build_model(load_aircraft(root / "tests" / "data" / "trainer.toml"), "qs")
+def sailplane(root, runs):
+    return runs.model(load_aircraft(root / "tests" / "data" / "sailplane.toml"))  # quasi-steady strips
+
+
+@pytest.fixture(scope="module")
+def trainer(root, runs):
+    return runs.model(load_aircraft(root / "tests" / "data" / "trainer.toml"))  # quasi-steady strips
 
 
 @pytest.fixture(scope="module")
@@ -117,7 +128,7 @@ def test_trim_without_a_pitch_control_names_the_unbalanced_equation(root, tmp_pa
     assert "unbalanced" in tr.status
 
 
-def test_cantilever_flutter_on_a_thrust_limited_trim_says_so_and_the_way_out(tmp_path, root):
+def test_cantilever_flutter_on_a_thrust_limited_trim_says_so_and_the_way_out(tmp_path, root, runs, trainer):
     (tmp_path / "trainer.toml").write_text((root / "tests" / "data" / "trainer.toml").read_text())
     step = '''[[step]]
 kind = "flutter"
@@ -129,7 +140,8 @@ speeds = {{min = 120.0, max = 150.0, n = 4}}
     (tmp_path / "s.toml").write_text('title = "cw"\naircraft = "trainer.toml"\n' + step.format(label="free", extra="")
                                      + step.format(label="clamped", extra='trim = "clamped"\n')
                                      + '[[step]]\nkind = "trim"\nlabel = "trim"\naero = ["QS"]\nat_speeds = [140.0]\n')
-    assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out"), "--quiet", "--no-figures"]) == 3
+    assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out"), "--quiet", "--no-figures"],
+                context=runs) == 3
     res = json.loads((tmp_path / "out" / "results.json").read_text())
     failures = [f for f in res["failures"] if f.startswith("free")]
     assert len(failures) == 1 and "sweep stopped at 140 m/s" in failures[0]
@@ -141,14 +153,16 @@ speeds = {{min = 120.0, max = 150.0, n = 4}}
     assert failed and failed[0]["cause"]["kind"] == "limit" and failed[0]["cause"]["limits"][0]["name"] == "thrust"
 
 
-def test_glide_step_records_the_flight_path_and_the_report_the_best_lift_to_drag(tmp_path, root, capsys):
+def test_glide_step_records_the_flight_path_and_the_report_the_best_lift_to_drag(tmp_path, root, capsys, runs,
+                                                                                  sailplane):
     (tmp_path / "sailplane.toml").write_text((root / "tests" / "data" / "sailplane.toml").read_text())
     step = '[[step]]\nkind = "trim"\nlabel = "glide"\naero = ["QS"]\nmaneuver = "glide"\nat_speeds = [24.0, 30.0]\n'
     (tmp_path / "bad.toml").write_text('title = "g"\naircraft = "sailplane.toml"\n' + step + "gamma_deg = -2.0\n")
     assert main(["check", str(tmp_path / "bad.toml")]) == 2
     assert "a glide solves for its flight-path angle" in capsys.readouterr().err
     (tmp_path / "s.toml").write_text('title = "g"\naircraft = "sailplane.toml"\n' + step)
-    assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out"), "--quiet", "--no-figures"]) == 0
+    assert main(["run", str(tmp_path / "s.toml"), "--out", str(tmp_path / "out"), "--quiet", "--no-figures"],
+                context=runs) == 0
     trims = json.loads((tmp_path / "out" / "results.json").read_text())["trim"]
     assert [t["maneuver"] for t in trims] == ["glide", "glide"] and all(t["converged"] for t in trims)
     for t in trims:
