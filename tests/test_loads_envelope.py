@@ -140,7 +140,8 @@ def test_envelope_is_the_max_over_the_runs_and_names_the_case(tmp_path, root, tr
             lins[key] = (tr, lin, LinearSimulator(lin, 0.005))
         tr, lin, sim = lins[key]
         g = gust_of(case, _gust_table(), model, tr.x[model.layout.groups["R"]])
-        h = sim.run(2.0, lambda t: np.zeros((len(model.controls), t.size)), strip_wind_along_trim(model, lin.point, [g]))
+        h = sim.run(2.0, lambda t: np.zeros((len(model.controls), t.size)),
+                    strip_wind_along_trim(model, lin.point, [g]))
         peaks[i] = {n: (h.output(n).max(), h.output(n).min()) for n in names}
     checked = 0
     for o in e["envelope"]:  # the symmetric loads (the fin's are zero to round-off in a vertical gust)
