@@ -53,7 +53,7 @@ class Bases:
     """Per problem (mode) an eigenbasis of its last full eigenproblem: X (m, n, n) its eigenvectors (columns),
     Y (m, n, n) the computed inverse, g (m,) the bound ||Y X - I||_inf, j (m,) the column of the followed root,
     D (m, n) the balancing scales of that problem's matrix (the iteration runs on D^-1 A D), known (m,) whether
-    the problem has one yet."""
+    the problem has one yet; aY (m, n, n) |Y| and aX (m, n) the row sums of |X| (the rounding bounds' factors)."""
 
     X: np.ndarray
     Y: np.ndarray
@@ -61,15 +61,17 @@ class Bases:
     j: np.ndarray
     D: np.ndarray
     known: np.ndarray
+    aY: np.ndarray
+    aX: np.ndarray
     stale: bool = False  # the bases of an earlier speed certified fewer than half its roots (pk.solve_modes)
 
     @classmethod
     def empty(cls, m: int, n: int) -> "Bases | None":
         """Room for m problems of size n, or None if it would take more than MAX_BYTES."""
-        if 32.0 * m * n * n > MAX_BYTES:
+        if 40.0 * m * n * n > MAX_BYTES:
             return None
         return cls(np.zeros((m, n, n), complex), np.zeros((m, n, n), complex), np.ones(m), np.zeros(m, int),
-                   np.ones((m, n)), np.zeros(m, bool))
+                   np.ones((m, n)), np.zeros(m, bool), np.zeros((m, n, n)), np.zeros((m, n)))
 
     def set(self, idx: np.ndarray, vectors: np.ndarray, j: np.ndarray, A: np.ndarray | None = None) -> None:
         """The eigenvectors (len(idx), n, n) of problems idx, the followed root's column j of each, and their
@@ -84,16 +86,19 @@ class Bases:
         except np.linalg.LinAlgError:  # a defective basis: these problems keep no basis (full eigenproblems)
             self.known[idx] = False
             return
+        aY, aX = np.abs(Y), np.abs(vectors)
         G = np.abs(Y @ vectors - np.eye(n)).sum(axis=2).max(axis=1)
-        G = G + 4 * (n + 2) * U * (np.abs(Y) @ np.abs(vectors)).sum(axis=2).max(axis=1)
+        G = G + 4 * (n + 2) * U * (aY @ aX).sum(axis=2).max(axis=1)
         good = np.isfinite(G) & (G < 0.5)
         self.X[idx], self.Y[idx], self.g[idx], self.j[idx], self.known[idx] = vectors, Y, G, j, good
+        self.aY[idx], self.aX[idx] = aY, aX.sum(axis=2)
 
     def share(self, idx: np.ndarray, source: np.ndarray, j: np.ndarray) -> None:
         """Problems idx take the bases of problems ``source`` (their eigenvectors, inverse, bound and scales, as
         they are: any basis is one for the discs), each followed from its column j."""
         self.X[idx], self.Y[idx], self.g[idx] = self.X[source], self.Y[source], self.g[source]
         self.D[idx], self.known[idx], self.j[idx] = self.D[source], self.known[source], j
+        self.aY[idx], self.aX[idx] = self.aY[source], self.aX[source]
 
 
 @dataclass
@@ -107,16 +112,17 @@ class Followed:
     wmax: np.ndarray
 
 
-def _discs(A: np.ndarray, X: np.ndarray, Y: np.ndarray, g: np.ndarray) -> tuple[np.ndarray, np.ndarray,
-                                                                           np.ndarray, np.ndarray]:
+def _discs(A: np.ndarray, X: np.ndarray, Y: np.ndarray, g: np.ndarray, aY: np.ndarray, aX: np.ndarray
+           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
     """B = Y A X (m, n, n), the centres (m, n) and radii (m, n) of Gershgorin discs that hold the eigenvalues of
-    each A, and the part of the radii that bounds the rounding errors (m, n) (module docstring)."""
+    each A, and the part of the radii that bounds the rounding errors (m, n) (module docstring); aY = |Y|, aX the
+    row sums of |X|."""
     n = A.shape[1]
-    B = Y @ (A @ X.real + 1j * (A @ X.imag))
+    B = Y @ (A @ X.view(float)).view(complex)  # A X as one real product on X's real view (= A X.real + i A X.imag)
     absB = np.abs(B)
     c = np.diagonal(B, axis1=1, axis2=2).copy()
     rows = absB.sum(axis=2)
-    chain = np.einsum("mik,mk->mi", np.abs(Y), np.einsum("mik,mk->mi", np.abs(A), np.abs(X).sum(axis=2)))
+    chain = np.einsum("mik,mk->mi", aY, np.einsum("mik,mk->mi", np.abs(A), aX))
     slack = 2 * 4 * (n + 2) * U * chain + (g / (1 - g) * rows.max(axis=1))[:, None]
     return B, c, rows - np.abs(c) + slack, slack
 
@@ -130,16 +136,19 @@ def _refined(B: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
     radii, usable) for each B."""
     m, n, _ = B.shape
     c = np.diagonal(B, axis1=1, axis2=2)
-    off = ~np.eye(n, dtype=bool)
+    diag = np.arange(n)
     with np.errstate(all="ignore"):
-        Z = np.where(off, B / np.where(off, c[:, None, :] - c[:, :, None], 1.0), 0.0)
+        gap = c[:, None, :] - c[:, :, None]
+        gap[:, diag, diag] = 1.0
+        Z = B / gap
+        Z[:, diag, diag] = 0.0
         aZ = np.abs(Z)
         # pairs too close for first order (|Z_kl| > Z_ENTRY, or not finite) are not separated, and a row whose
         # entries still sum to 1/2 or more keeps its first-order disc (any T = I + Z is a similarity)
-        keep = np.isfinite(aZ) & (aZ <= Z_ENTRY)
-        Z, aZ = np.where(keep, Z, 0.0), np.where(keep, aZ, 0.0)
+        drop = ~(aZ <= Z_ENTRY)  # NaN and inf too
+        Z[drop], aZ[drop] = 0.0, 0.0
         rows = aZ.sum(axis=2) < 0.5
-        Z, aZ = Z * rows[:, :, None], aZ * rows[:, :, None]
+        Z[~rows], aZ[~rows] = 0.0, 0.0
         zn = aZ.sum(axis=2).max(axis=1)
     usable = np.isfinite(zn) & (zn < 0.5) & rows.any(axis=1)
     c2, R2 = np.zeros((m, n), complex), np.full((m, n), np.inf)
@@ -254,7 +263,7 @@ def follow(A: np.ndarray, bases: Bases, idx: np.ndarray, p_ref: np.ndarray, v_re
     m, n, _ = A.shape
     osc = np.zeros(m, bool) if oscillatory is None else np.asarray(oscillatory, bool)
     j = bases.j[idx]
-    B, c, R, slack = _discs(A, bases.X[idx], bases.Y[idx], bases.g[idx])
+    B, c, R, slack = _discs(A, bases.X[idx], bases.Y[idx], bases.g[idx], bases.aY[idx], bases.aX[idx])
     iso = _isolated(c, R, j)
     again = np.flatnonzero(~iso)
     if again.size:

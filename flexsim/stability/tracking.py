@@ -12,6 +12,7 @@ pairs aeroelastic with structural modes.
 from __future__ import annotations
 
 import numpy as np
+from scipy import sparse
 from scipy.optimize import linear_sum_assignment
 
 DISTANCE_WEIGHT = 2.0
@@ -87,14 +88,23 @@ def follow(ref_value: complex, ref_vector: np.ndarray, values, vectors, W=None, 
     return int(idx[int(np.argmin(c[0]))])
 
 
+def _weighted(W, V: np.ndarray) -> np.ndarray:
+    """W @ V; for a real sparse W and a complex V (n, k) through V's real view: the same numbers (the sparse
+    product sums each row's terms in the same order for either), one real product instead of a complex one."""
+    if not (sparse.issparse(W) and not np.iscomplexobj(W.data) and np.iscomplexobj(V) and V.ndim == 2):
+        return W @ V
+    V = np.ascontiguousarray(V)
+    return (W @ V.view(float)).view(complex)
+
+
 def costs_each(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.ndarray, vectors: np.ndarray, W=None,
                distance_weight: float = DISTANCE_WEIGHT) -> np.ndarray:
     """The cost of continuing reference root i by each root of its own problem i, for m problems at once:
     ref_values (m,), ref_vectors (n, m); values (m, r), vectors (m, n, r); (m, r)."""
     m, n, r = vectors.shape
-    Wref = ref_vectors if W is None else W @ ref_vectors  # (n, m); W symmetric: a^H W b = (W a)^H b
-    Wv = vectors if W is None else (W @ vectors.transpose(1, 0, 2).reshape(n, m * r)).reshape(n, m, r).transpose(
-        1, 0, 2)
+    Wref = ref_vectors if W is None else _weighted(W, ref_vectors)  # (n, m); W symmetric: a^H W b = (W a)^H b
+    Wv = vectors if W is None else _weighted(W, vectors.transpose(1, 0, 2).reshape(n, m * r)).reshape(
+        n, m, r).transpose(1, 0, 2)
     num = np.abs(np.einsum("im,mik->mk", Wref.conj(), vectors)) ** 2
     na = np.real(np.einsum("im,im->m", ref_vectors.conj(), Wref))
     nb = np.real(np.einsum("mik,mik->mk", vectors.conj(), Wv))
