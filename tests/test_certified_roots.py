@@ -131,3 +131,24 @@ def test_a_root_followed_from_a_basis_shared_by_another_problem():
     assert f.certified.all()
     assert np.allclose(f.p, truth, rtol=1e-12, atol=0)
     assert np.allclose(truth, w1[ref], rtol=1e-12, atol=0)
+
+
+def test_real_view_products_are_the_complex_ones_bit_for_bit():
+    """The p-k's products of a real matrix with complex vectors through the vectors' real view (certified_roots.
+    _discs: A X; tracking.costs_each: a sparse mass metric W times the eigenvectors) give exactly the numbers of
+    the complex products (each real and imaginary part is its own real product, summed in the same order)."""
+    import scipy.sparse as sp
+
+    rng = np.random.default_rng(3)
+    n, m = 37, 5
+    A = rng.standard_normal((m, n, n)) * np.exp(3 * rng.standard_normal((m, n, n)))
+    X = rng.standard_normal((m, n, n)) + 1j * rng.standard_normal((m, n, n))
+    Y = np.linalg.inv(X)
+    aX = np.abs(X).sum(axis=2)
+    B = certified_roots._discs(A, X, Y, np.zeros(m), np.abs(Y), aX)[0]
+    assert np.array_equal(B, Y @ (A @ X.real + 1j * (A @ X.imag)))
+    W = sp.random(n, n, density=0.2, random_state=4, format="csr")
+    W = (W + W.T + sp.identity(n)).tocsr()
+    V = rng.standard_normal((n, 3 * n)) + 1j * rng.standard_normal((n, 3 * n))
+    assert np.array_equal(tracking._weighted(W, V), W @ V)
+    assert np.array_equal(tracking._weighted(W, V[:, ::2]), W @ V[:, ::2])  # a strided view: copied first
