@@ -91,7 +91,7 @@ def follow(ref_value: complex, ref_vector: np.ndarray, values, vectors, W=None, 
 def _weighted(W, V: np.ndarray) -> np.ndarray:
     """W @ V; for a real sparse W and a complex V (n, k) through V's real view: the same numbers (the sparse
     product sums each row's terms in the same order for either), one real product instead of a complex one."""
-    if not (sparse.issparse(W) and not np.iscomplexobj(W.data) and np.iscomplexobj(V) and V.ndim == 2):
+    if not (sparse.issparse(W) and not np.iscomplexobj(W.data) and V.dtype == np.complex128 and V.ndim == 2):
         return W @ V
     V = np.ascontiguousarray(V)
     return (W @ V.view(float)).view(complex)
