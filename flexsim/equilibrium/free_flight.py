@@ -122,6 +122,7 @@ class TrimSolver:
         self.kin_n = int(kin.shape[0])
         self._nlp_args = (z, par, dyn, kin)
         self._solvers: dict[bool, object] = {}
+        self._fallback_solvers: dict[bool, object] = {}  # the least-squares form with the limited-memory Hessian
         from ..model.evaluate import DenseFunction
 
         self._resid = DenseFunction(ca.Function("resid", [z, par], [dyn, kin]))  # numpy in, numpy out
@@ -132,10 +133,13 @@ class TrimSolver:
         self._jac = None
         self._form = False  # the form of IPOPT's problem the conditions solved so far took (least squares?)
 
-    def _solver(self, least_squares: bool):
+    def _solver(self, least_squares: bool, limited_memory: bool = False):
+        """IPOPT's problem in the equations form or the least-squares form (its Gauss-Newton Hessian; with
+        ``limited_memory`` IPOPT's limited-memory one instead: the fallback where the Gauss-Newton form fails)."""
         import casadi as ca
 
-        if least_squares not in self._solvers:
+        store = self._fallback_solvers if limited_memory else self._solvers
+        if least_squares not in store:
             z, par, dyn, kin = self._nlp_args
             scale = ca.SX.sym("scale", self.n_dyn)
             ps = ca.vertcat(par, scale)
@@ -146,14 +150,19 @@ class TrimSolver:
                 e = ca.SX.sym("e", self.n_dyn)
                 w = ca.vertcat(z, e)
                 nlp = {"x": w, "p": ps, "f": 0.5 * ca.sumsqr(e), "g": ca.vertcat(scaled - e, kin)}
-                opts["hess_lag"] = self._gauss_newton_hessian(w, ps)
+                if limited_memory:
+                    opts["ipopt.hessian_approximation"] = "limited-memory"
+                else:
+                    opts["hess_lag"] = self._gauss_newton_hessian(w, ps)
             else:
                 nlp = {"x": z, "p": ps, "f": 1e-8 * ca.sumsqr(z[-1 - len(self.model.controls):]), "g": ca.vertcat(scaled, kin)}
                 opts["ipopt.hessian_approximation"] = "limited-memory"
             name = f"trim_{self.kind}_{'least_squares' if least_squares else 'equations'}"
-            self._solvers[least_squares] = self.model.functions.stored(
+            if least_squares and limited_memory:
+                name += "_limited_memory"
+            store[least_squares] = self.model.functions.stored(
                 name, lambda: ca.nlpsol("trim", "ipopt", nlp, opts), sys.modules[__name__])
-        return self._solvers[least_squares]
+        return store[least_squares]
 
     def _gauss_newton_hessian(self, w, ps):
         """The least-squares form's Hessian of the Lagrangian, sigma diag(0 on z, 1 on e), the Gauss-Newton one
@@ -450,7 +459,8 @@ class TrimSolver:
         out["lift_to_drag"] = lift / drag if drag != 0 else float("nan")
         return out
 
-    def _solve(self, cond: FlightCondition, start: "Trim | None", tol: float, relaxed: bool = False) -> Trim:
+    def _solve(self, cond: FlightCondition, start: "Trim | None", tol: float, relaxed: bool = False,
+               continuation: bool = True) -> Trim:
         t0 = time.perf_counter()
         model, lay = self.model, self.model.layout
         lb, ub, par = self.bounds(cond, relaxed)
@@ -493,7 +503,31 @@ class TrimSolver:
             return Trim(self.kind, cond, True, res, how, x, u, np.zeros(model.n_wind),
                         p_model, self._unknowns(z, par), _deflections(model, x, u, p_model), 0,
                         time.perf_counter() - t0, z.copy(), J)
-        solver = self._solver(lsq)
+        z, res, status, iterations = self._ipopt(lsq, False, z0, lb, ub, par, sc, kin_scale, tol, dropped)
+        ok = res <= tol and bool(np.all(np.isfinite(z)))  # the residual decides, not IPOPT's status
+        J = None
+        if not ok:  # never "Solve_Succeeded" alone beside a residual that does not hold
+            form = "least-squares form" if lsq else "equations"
+            status = f"IPOPT ({form}) returned {status} with the equations unbalanced"
+        if not ok and lsq:  # the Gauss-Newton Hessian failed: the fallbacks (_fallback), the same acceptance test
+            z, res, status, more, J = self._fallback(cond, start, tol, relaxed, continuation, z0, lb, ub, par, sc,
+                                                     kin_scale, dropped, z, res, status)
+            iterations += more
+            ok = res <= tol and bool(np.all(np.isfinite(z)))
+        x, u = z[: lay.n], z[lay.n : lay.n + len(model.controls)]
+        at_bound = [name for j, name in enumerate(model.controls)
+                    if lb[lay.n + j] < ub[lay.n + j] and min(u[j] - lb[lay.n + j], ub[lay.n + j] - u[j]) < 1e-9]
+        if at_bound and res > tol:
+            status += f"; control at its limit: {', '.join(at_bound)}"
+        return Trim(self.kind, cond, ok, res, status, x, u, np.zeros(model.n_wind), p_model,
+                    self._unknowns(z, par),
+                    _deflections(model, x, u, p_model), iterations,
+                    time.perf_counter() - t0, z.copy() if ok else None, J if ok else None)
+
+    def _ipopt(self, lsq, limited_memory, z0, lb, ub, par, sc, kin_scale, tol, dropped):
+        """IPOPT from ``z0`` (its warm restarts and Gauss-Newton polish): (z, scaled residual, IPOPT's status,
+        iterations)."""
+        solver = self._solver(lsq, limited_memory)
         n_g = self.n_dyn + self.kin_n
         g_lim = np.zeros(n_g)
         g_lim[self.n_dyn:][dropped] = np.inf
@@ -533,20 +567,76 @@ class TrimSolver:
                 zp = found[0]
                 z, res = zp, self._residual(zp, par, sc, kin_scale)
                 stats = dict(stats, return_status=str(stats.get("return_status", "")) + " + Gauss-Newton polish")
-        x, u = z[: lay.n], z[lay.n : lay.n + len(model.controls)]
-        ok = res <= tol and bool(np.all(np.isfinite(z)))  # the residual decides, not IPOPT's status
-        status = str(stats.get("return_status", ""))
-        if not ok:  # never "Solve_Succeeded" alone beside a residual that does not hold
-            form = "least-squares form" if lsq else "equations"
-            status = f"IPOPT ({form}) returned {status} with the equations unbalanced"
-        at_bound = [name for j, name in enumerate(model.controls)
-                    if lb[lay.n + j] < ub[lay.n + j] and min(u[j] - lb[lay.n + j], ub[lay.n + j] - u[j]) < 1e-9]
-        if at_bound and res > tol:
-            status += f"; control at its limit: {', '.join(at_bound)}"
-        return Trim(self.kind, cond, ok, res, status, x, u, np.zeros(model.n_wind), p_model,
-                    self._unknowns(z, par),
-                    _deflections(model, x, u, p_model), iterations,
-                    time.perf_counter() - t0, z.copy() if ok else None)
+        return z, res, str(stats.get("return_status", "")), iterations
+
+    SPEED_FACTORS = (1.5, 2.0)  # the speeds (x the condition's) whose trims a continuation in speed starts from
+
+    def _fallback(self, cond, start, tol, relaxed, continuation, z0, lb, ub, par, sc, kin_scale, dropped,
+                  z, res, status):
+        """Where IPOPT's least-squares form with its Gauss-Newton Hessian fails (its steps follow the
+        jacobian's weak directions far off: the Peters-inflow flying wing read from the apex, sideslip
+        15-18 deg and residuals 1e5-1e9 at 20-60 m/s, where a trim exists), in order: (1) the same problem
+        with IPOPT's limited-memory Hessian from the same start; (2) Newton continuation in speed (steps halved
+        where Newton fails, as _continued_in_load) from ``start`` (a converged neighbouring trim) or else from
+        a trim of this condition at SPEED_FACTORS x its speed (cold, by either Hessian, no nested
+        continuation). Each result passes the same test (scaled residual <= tol). Returns (z, residual,
+        status, iterations, jacobian or None): the trim found, or the attempts' best iterate with a status
+        saying what was tried."""
+        gn = f"with the Gauss-Newton Hessian {status.removeprefix('IPOPT (least-squares form) ')} (residual {res:.2g})"
+        best = (z, res, "the Gauss-Newton Hessian's")
+        z2, res2, status2, iterations = self._ipopt(True, True, z0, lb, ub, par, sc, kin_scale, tol, dropped)
+        if res2 <= tol and np.all(np.isfinite(z2)):
+            return z2, res2, f"{status2} (limited-memory Hessian; {gn})", iterations, None
+        tried = [gn, f"with the limited-memory Hessian returned {status2} (residual {res2:.2g})"]
+        if np.isfinite(res2) and not res2 >= res:
+            best = (z2, res2, "the limited-memory Hessian's")
+        if continuation:
+            near = [start] if start is not None and start.z is not None and start.speed != cond.speed else []
+            for base in near + list(self.SPEED_FACTORS):
+                if not isinstance(base, Trim):  # a factor: this condition's trim at that multiple of its speed
+                    factor = base
+                    base = _validated(self.model, self._solve(replace(cond, speed=cond.speed * factor), None, tol,
+                                                              relaxed, continuation=False))
+                    iterations += base.iterations
+                    if not base.converged:
+                        tried.append(f"no trim at {base.speed:.4g} m/s to continue from (residual {base.residual:.2g})")
+                        continue
+                found = self._continued_in_speed(base, cond, tol, relaxed)
+                if found is not None:
+                    zc, Jc = found
+                    return (zc, self._residual(zc, par, sc, kin_scale), f"Newton continuation in speed from "
+                            f"{base.speed:.4g} m/s (IPOPT's least-squares form at {cond.speed:.4g} m/s: "
+                            f"{'; '.join(tried)})", iterations, Jc)
+                tried.append(f"Newton continuation in speed from the trim at {base.speed:.4g} m/s stopped at "
+                             f"{self.reached_speed:.4g} m/s")
+        z, res, which = best
+        return (z, res, f"IPOPT (least-squares form) {'; '.join(tried)}; the state given is {which} last iterate",
+                iterations, None)
+
+    def _continued_in_speed(self, base: Trim, cond: FlightCondition, tol: float, relaxed: bool):
+        """Gauss-Newton along the speeds from the converged trim ``base`` to ``cond``'s (every other quantity of
+        ``cond`` held), from a quarter of the way on, the step halved where Newton fails down to 1/64 and
+        doubled (to half the way) after a success: (z, jacobian) or None; ``reached_speed`` the last speed
+        trimmed."""
+        lay = self.model.layout
+        iv = lay.groups["V"]
+        frac, step, z, J = 0.0, 0.25, base.z, base.jacobian
+        self.reached_speed = base.speed
+        while frac < 1.0:
+            nxt = min(1.0, frac + step)
+            c = cond if nxt == 1.0 else replace(cond, speed=base.speed + nxt * (cond.speed - base.speed))
+            lb, ub, par = self.bounds(c, relaxed)
+            z0 = z.copy()
+            z0[iv] *= c.speed / max(np.linalg.norm(z0[iv]), 1e-9)
+            found = self._newton(np.clip(z0, lb, ub), lb, ub, par, self.scales(c), self.kinematic_scales(c), tol, J0=J)
+            if found is None:
+                step /= 2
+                if step < 1.0 / 64:
+                    return None
+                continue
+            (z, J), frac, step = found, nxt, min(2 * step, 0.5)
+            self.reached_speed = c.speed
+        return z, J
 
 
 def _validated(model: Model, tr: Trim) -> Trim:
