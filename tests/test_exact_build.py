@@ -68,11 +68,14 @@ def test_mass_integrals_over_the_moving_columns_are_the_full_ones(root):
         assert np.array_equal(np.asarray(a), np.asarray(b))
 
 
-def test_a_components_beam_is_made_once_and_read_only(root):
-    c = flexsim.load_aircraft(root / "aircraft" / "hale_wing.toml", {"component.wing.beam": "exact"}).components[0]
-    beam = StrainBeam.of(c)
-    assert StrainBeam.of(c) is beam
+def test_a_components_beam_is_made_once_per_build_and_read_only(root):
+    """The build's structure holds each exact beam's elements (ComponentStructure.numbers, what the point map and
+    the structure's points use); no cache outside it: StrainBeam.of makes the same beam again."""
+    spec = flexsim.load_aircraft(root / "aircraft" / "hale_wing.toml", {"component.wing.beam": "exact"})
+    cs = build_aircraft_structure(spec).components[0]
+    beam = cs.numbers
+    assert isinstance(beam, StrainBeam)
     with pytest.raises(ValueError):
         beam.s[0] = 1.0
-    fresh = StrainBeam.of(dataclasses.replace(c))  # another component object: made again, the same beam
+    fresh = StrainBeam.of(cs.component)
     assert fresh is not beam and np.array_equal(fresh.s, beam.s) and np.array_equal(fresh.stiffness, beam.stiffness)

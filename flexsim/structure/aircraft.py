@@ -14,7 +14,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..spec.types import AircraftSpec
-from .assembly import ComponentStructure, build_component, component_shapes, section_frames, undeformed_points
+from .assembly import ComponentStructure, build_component
 
 
 @dataclass(frozen=True)
@@ -78,8 +78,8 @@ class AircraftStructure:
         s = np.atleast_1d(np.asarray(s, float))
         delta = np.broadcast_to(np.asarray(delta, float), (s.size, 3))
         C = cs.frame
-        sh = component_shapes(c, s)
-        local = undeformed_points(c, s, delta)  # s e_1 + delta, or on a curved exact beam (strain_beam.py)
+        sh = cs.part.shapes(c, s, cs.numbers)
+        local = cs.part.undeformed_points(c, s, delta, cs.numbers)  # s e_1 + delta, or on a curved exact beam
         a = cs.root + local @ C.T
         B = np.zeros((s.size, 3, self.n_q))
         R = np.zeros_like(B)
@@ -142,7 +142,7 @@ def mass_set(st: AircraftStructure) -> MassSet:
         a.append(bp.a)
         B.append(bp.B)
         R.append(bp.R)
-        frames = section_frames(cs.component, mp.rho0[:, 0])  # a curved exact beam's sections
+        frames = cs.part.section_frames(cs.component, mp.rho0[:, 0], cs.numbers)  # a curved exact beam's sections
         Jc = mp.J if frames is None else np.einsum("pij,pjk,plk->pil", frames, mp.J, frames)
         J.append(np.einsum("ij,pjk,lk->pil", cs.frame, Jc, cs.frame))
         owner.append(np.full(mp.m.size, ci))

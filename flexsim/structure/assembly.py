@@ -9,7 +9,7 @@ them. Damping D = (2 zeta / omega_1) K (Tuzcu 2008 sec. 4).
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sla
@@ -59,6 +59,8 @@ class ComponentStructure:
     omega1: float  # lowest clamped natural frequency, rad/s (inf without mass coupling)
     motions: tuple[str, ...] = ()  # what each coordinate moves (structure/part.py MOTIONS)
     lumped: tuple[int, ...] = ()  # the spec.masses entries on it: its last mass points, in this order
+    numbers: object = field(default=None, compare=False, repr=False)  # what its structure part computes of it once
+    # per build (StructurePart.numbers: an exact beam's elements)
 
     @property
     def n(self) -> int:
@@ -133,7 +135,7 @@ def build_component(c: Component, spec: AircraftSpec, n_quad: int = 64) -> Compo
     D = damping_matrix(c, K, M, omega1)
     dofs = part.dofs(c)
     return ComponentStructure(c, frame, up_sign, np.asarray(c.root, float), [d.name for d in dofs], mp, K, D, M,
-                              omega1, tuple(d.motion for d in dofs), lumped_on(c, spec))
+                              omega1, tuple(d.motion for d in dofs), lumped_on(c, spec), part.numbers(c))
 
 
 def clamped_frequencies(cs: ComponentStructure) -> np.ndarray:

@@ -69,22 +69,26 @@ class ExactBeam(StructurePart):
         beam = StrainBeam.of(c)
         return [Dof(f"{m}{k + 1}", m) for m in beam.motions for k in range(beam.n_elements)]
 
-    def shapes(self, c, s: np.ndarray) -> ComponentShapes:
+    def numbers(self, c) -> StrainBeam:
+        """Its elements (strain_beam.StrainBeam), made once per model build."""
+        return StrainBeam.of(c)
+
+    def shapes(self, c, s: np.ndarray, numbers: StrainBeam | None = None) -> ComponentShapes:
         """Linearized at the unloaded beam (strain_beam.py)."""
-        beam = StrainBeam.of(c)
+        beam = numbers if numbers is not None else StrainBeam.of(c)
         return ComponentShapes(*beam.shapes(s), beam.undeformed(s)[0] if beam.curved else None)
 
-    def undeformed_points(self, c, s: np.ndarray, delta: np.ndarray) -> np.ndarray:
+    def undeformed_points(self, c, s: np.ndarray, delta: np.ndarray, numbers: StrainBeam | None = None) -> np.ndarray:
         """s e_1 + delta, or on a curved beam p_0(s) + Lambda_0(s) delta (the offsets are read on the straight
         reference beam)."""
-        beam = StrainBeam.of(c)
+        beam = numbers if numbers is not None else StrainBeam.of(c)
         if beam.curved:
             Lam, p = beam.undeformed(s)
             return p + np.einsum("pij,pj->pi", Lam, delta)
         return np.column_stack([s, np.zeros((s.size, 2))]) + delta
 
-    def section_frames(self, c, s) -> np.ndarray | None:
-        beam = StrainBeam.of(c)
+    def section_frames(self, c, s, numbers: StrainBeam | None = None) -> np.ndarray | None:
+        beam = numbers if numbers is not None else StrainBeam.of(c)
         return beam.undeformed(s)[0] if beam.curved else None
 
     def curved(self, c) -> bool:
@@ -97,7 +101,8 @@ class ExactBeam(StructurePart):
         """The distributed mass lumped at the element nodes: node k carries the mass of the half elements on either
         side, at their mass-weighted c.g. offset, with their rotary inertia about it (parallel axes); the nodes'
         frames are the chain's own, so the mass needs no further kinematics."""
-        nodes = StrainBeam.of(c).s
+        beam = StrainBeam.of(c)
+        nodes = beam.s
         edges = np.concatenate([[0.0], 0.5 * (nodes[:-1] + nodes[1:]), [c.length]])
         xs = np.union1d(np.array([st.s for st in c.stations]), edges)
         sg, wg = gauss_points(xs, 3 * (xs.size - 1), n_min=3)
@@ -115,7 +120,7 @@ class ExactBeam(StructurePart):
         J[:, 2, 2] = i_cg
         rho0 = delta.copy()
         rho0[:, 0] += nodes
-        sh = self.shapes(c, np.atleast_1d(np.asarray(nodes, dtype=float)))
+        sh = self.shapes(c, np.atleast_1d(np.asarray(nodes, dtype=float)), beam)
         return MassPoints(m, rho0, sh.point(delta), sh.phi_r, J)
 
     def problems(self, c, q: np.ndarray, deflection_fraction: float) -> list[str]:
@@ -139,10 +144,8 @@ class ExactBeam(StructurePart):
     # ---------------------------------------------------------------- symbols: the chain of the point map
     @staticmethod
     def beam(pm, name: str) -> StrainBeam:
-        key = ("beam", name)
-        if key not in pm.cache:
-            pm.cache[key] = StrainBeam.of(pm.st.component(name).component)
-        return pm.cache[key]
+        """The elements of component ``name``, the model build's (ComponentStructure.numbers)."""
+        return pm.st.component(name).numbers
 
     @staticmethod
     def local(pm) -> ca.Function:
@@ -165,7 +168,7 @@ class ExactBeam(StructurePart):
         cs = pm.st.component(name)
         key = (name, float(s), *map(float, delta))
         a = cs.root + cs.frame @ self.undeformed_points(cs.component, np.atleast_1d(np.asarray([s], float)),
-                                                         np.broadcast_to(delta[None], (1, 3)))[0]
+                                                         np.broadcast_to(delta[None], (1, 3)), cs.numbers)[0]
         return Point(pm.placeholder("r", key), a, pm.placeholder("rot", key[0:2]), owner=pm, key=key)
 
     def section_point(self, pm, name: str, s: float, delta: np.ndarray):
@@ -270,9 +273,9 @@ class ExactBeam(StructurePart):
         up = cs.up_sign * np.array([0.0, 0.0, 1.0])
         Lam, p = self.section(pm, c.name, c.length)
         L1 = np.atleast_1d(np.asarray([c.length], float))
-        Lam0 = self.section_frames(c, L1)  # a curved beam's unloaded tip section (None: straight)
+        Lam0 = self.section_frames(c, L1, cs.numbers)  # a curved beam's unloaded tip section (None: straight)
         up0 = up if Lam0 is None else Lam0[0] @ up
-        tip0 = self.undeformed_points(c, L1, np.zeros((1, 3)))[0]
+        tip0 = self.undeformed_points(c, L1, np.zeros((1, 3)), cs.numbers)[0]
         return ca.dot(dm(up0), p - dm(tip0)), ca.dot(dm(up0), Lam[:, 1])
 
 

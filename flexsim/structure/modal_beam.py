@@ -33,7 +33,7 @@ class ModalBeam(StructurePart):
                 + [Dof(f"chord{j + 1}", "chord") for j in range(c.n_chord)]
                 + [Dof(f"torsion{j + 1}", "torsion") for j in range(c.n_torsion)])
 
-    def shapes(self, c, s: np.ndarray) -> ComponentShapes:
+    def shapes(self, c, s: np.ndarray, numbers=None) -> ComponentShapes:
         L, n = c.length, c.n_dof
         phi_t = np.zeros((s.size, 3, n))
         phi_r = np.zeros((s.size, 3, n))

@@ -141,16 +141,22 @@ class StructurePart(ABC):
     def dofs(self, c) -> list[Dof]:
         """Its degrees of freedom in the order of its coordinates."""
 
+    def numbers(self, c):
+        """What the part computes of component ``c`` once per model build (assembly.build_component keeps it:
+        ComponentStructure.numbers; an exact beam's elements, strain_beam.StrainBeam), or None. The methods that
+        take ``numbers`` use the build's where given and compute them from ``c`` where not (the same values)."""
+        return None
+
     @abstractmethod
-    def shapes(self, c, s: np.ndarray) -> ComponentShapes:
+    def shapes(self, c, s: np.ndarray, numbers=None) -> ComponentShapes:
         """Phi_t and Phi_r at span points s, linearized at q = 0."""
 
-    def undeformed_points(self, c, s: np.ndarray, delta: np.ndarray) -> np.ndarray:
+    def undeformed_points(self, c, s: np.ndarray, delta: np.ndarray, numbers=None) -> np.ndarray:
         """Positions (P, 3, component frame, from the root) of the points at span s (P,) and offsets delta (P, 3)
         from the elastic axis at q = 0."""
         return np.column_stack([s, np.zeros((s.size, 2))]) + delta
 
-    def section_frames(self, c, s) -> np.ndarray | None:
+    def section_frames(self, c, s, numbers=None) -> np.ndarray | None:
         """The unloaded section frames (P, 3, 3) at span s where they are not the component frame, else None."""
         return None
 

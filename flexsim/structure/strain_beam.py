@@ -221,10 +221,6 @@ class SectionState:
             self.pdd + sigma * (st * add + 2 * std * ad + stdd * a))
 
 
-_BEAMS: dict = {}  # id(component) -> (component, its StrainBeam): StrainBeam.of once per component (immutable)
-_MAX_BEAMS = 256
-
-
 @dataclass(frozen=True)
 class StrainBeam:
     """The elements of an exact-beam component: node stations ``s`` (n + 1, m), the motions it has (a subset
@@ -240,12 +236,8 @@ class StrainBeam:
     def of(cls, c) -> "StrainBeam":
         """The beam of an aircraft-file component (flexsim.spec.types.Component): ``n_elements`` equal
         elements, the motions the modal counts switch on (n_flap, n_chord, n_torsion > 0), the initial
-        curvature of its stations (theta0). Made once per component (a frozen spec: the structure parts ask for
-        it at every point) and shared, its arrays read-only."""
-
-        hit = _BEAMS.get(id(c))
-        if hit is not None and hit[0] is c:
-            return hit[1]
+        curvature of its stations (theta0). A model build makes it once per component and shares it (its
+        structure holds it: assembly.ComponentStructure.numbers), so its arrays are read-only."""
         s = np.linspace(0.0, c.length, c.n_elements + 1)
         mid = interpolate_stations(c, 0.5 * (s[:-1] + s[1:]))
         axial = c.extensible  # EA > 0 at every station (the interpolated midpoints are then too)
@@ -258,9 +250,6 @@ class StrainBeam:
         for a in (beam.s, beam.stiffness, beam.theta0):
             if a is not None:
                 a.flags.writeable = False  # shared by every caller of this component's beam
-        if len(_BEAMS) >= _MAX_BEAMS:
-            _BEAMS.pop(next(iter(_BEAMS)), None)
-        _BEAMS[id(c)] = (c, beam)
         return beam
 
     @property
