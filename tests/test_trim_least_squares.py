@@ -95,14 +95,23 @@ def test_the_continuation_in_speed_reaches_the_trim_ipopt_finds(trims):
     assert J.shape == (solver.n_dyn + solver.kin_n, solver.n_z)
 
 
-def test_a_condition_without_a_trim_is_still_a_failure_that_says_what_was_tried(trims):
-    """22 m/s needs the elevator at -35 deg (its limit 25): no trim, by either Hessian or from 33 or 44 m/s."""
+def test_a_condition_without_a_trim_is_still_a_failure_that_says_what_was_tried(trims, monkeypatch):
+    """22 m/s needs the elevator at -35 deg (its limit 25): IPOPT solves the least-squares problem to a minimum with
+    the equations unbalanced, the elevator at its limit (a local minimum of |e|: no fallback), and the failure names
+    the limit; made to run the fallbacks anyway, they find no trim either (by either Hessian, nor from 33 or 44
+    m/s), the failure says so and the diagnosis is the same."""
     solver, _ = trims["no lateral controls"]
-    tr = solver.solve(FlightCondition("level", 22.0, LEVEL))
-    assert not tr.converged and tr.residual > 1e-8 and tr.z is None
-    for tried in ("with the Gauss-Newton Hessian", "with the limited-memory Hessian",
-                  "continuation in speed from the trim at 33 m/s", "from the trim at 44 m/s"):
-        assert tried in tr.status, tr.status
-    assert tr.cause is not None and tr.cause.kind == "limit", tr.cause
-    (need,) = tr.cause.limits
-    assert need.name == "elevator" and need.limit == pytest.approx(25.0) and abs(need.needed) > need.limit
+    cond = FlightCondition("level", 22.0, LEVEL)
+    plain = solver.solve(cond)
+    monkeypatch.setattr(solver, "_may_fall_back", lambda *args: True)
+    tried = solver.solve(cond)
+    for tr in (plain, tried):
+        assert not tr.converged and tr.residual > 1e-8 and tr.z is None
+        assert tr.cause is not None and tr.cause.kind == "limit", tr.cause
+        (need,) = tr.cause.limits
+        assert need.name == "elevator" and need.limit == pytest.approx(25.0) and abs(need.needed) > need.limit
+    assert "returned Solve_Succeeded with the equations unbalanced" in plain.status, plain.status
+    assert "limited-memory" not in plain.status
+    for attempt in ("with the Gauss-Newton Hessian", "with the limited-memory Hessian",
+                    "continuation in speed from the trim at 33 m/s", "from the trim at 44 m/s"):
+        assert attempt in tried.status, tried.status

@@ -509,7 +509,7 @@ class TrimSolver:
         if not ok:  # never "Solve_Succeeded" alone beside a residual that does not hold
             form = "least-squares form" if lsq else "equations"
             status = f"IPOPT ({form}) returned {status} with the equations unbalanced"
-        if not ok and lsq:  # the Gauss-Newton Hessian failed: the fallbacks (_fallback), the same acceptance test
+        if not ok and lsq and self._may_fall_back(cond, status, relaxed):  # the fallbacks, the same acceptance test
             z, res, status, more, J = self._fallback(cond, start, tol, relaxed, continuation, z0, lb, ub, par, sc,
                                                      kin_scale, dropped, z, res, status)
             iterations += more
@@ -570,6 +570,16 @@ class TrimSolver:
         return z, res, str(stats.get("return_status", "")), iterations
 
     SPEED_FACTORS = (1.5, 2.0)  # the speeds (x the condition's) whose trims a continuation in speed starts from
+    CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")  # IPOPT's statuses of a solved problem
+
+    def _may_fall_back(self, cond: FlightCondition, status: str, relaxed: bool) -> bool:
+        """Whether a failed least-squares trim tries the fallbacks (_fallback): only where IPOPT itself failed (a
+        solved least-squares problem with the equations unbalanced is a local minimum of |e|: no trim there, as at
+        a control's limit), where a trim can exist (level, turning or pulling-up flight needs thrust: diagnose's
+        missing freedom), and not for the diagnosis's solve with the limits relaxed (as before the fallbacks)."""
+        thrust = "throttle" in self.model.controls and sum(e.max_thrust for e in self.model.spec.engines) > 0
+        solved = any(f"returned {s}" in status for s in self.CONVERGED)
+        return not relaxed and not solved and (thrust or cond.maneuver == "glide")
 
     def _fallback(self, cond, start, tol, relaxed, continuation, z0, lb, ub, par, sc, kin_scale, dropped,
                   z, res, status):
