@@ -76,7 +76,8 @@ def test_where_the_gauss_newton_hessian_fails_the_fallback_finds_the_same_trim(t
     most of it the failing first attempt's 600 iterations); the trim is the whole quasi-steady trainer's (its
     square equations form: a second method) to the same tolerances as above (measured 1.4e-8)."""
     spec = without_lateral_controls(load_aircraft(root / "tests" / "data" / "trainer.toml"))
-    tr = TrimSolver(build_model(spec, "peters", n_peters=4), "flexible").solve(FlightCondition("level", SPEEDS[0], LEVEL))
+    solver = TrimSolver(build_model(spec, "peters", n_peters=4), "flexible")
+    tr = solver.solve(FlightCondition("level", SPEEDS[0], LEVEL))
     assert tr.converged and tr.residual <= 1e-8, tr
     assert "limited-memory Hessian" in tr.status and "with the Gauss-Newton Hessian returned" in tr.status, tr.status
     _, whole = trims["whole"]

@@ -76,7 +76,8 @@ class TrimSolver:
     regularization; when the constraints outnumber the free variables (an aircraft without lateral
     controls, whose lateral equations hold by symmetry) the dynamic residuals become variables e with
     r(z) = e and the objective 1/2 |e|^2, solved with its Gauss-Newton Hessian (the regularized equations with
-    IPOPT's limited-memory one). Either way the result is checked on the full scaled residual."""
+    IPOPT's limited-memory one; where the Gauss-Newton form fails, _fallback). Either way the result is checked on
+    the full scaled residual."""
 
     def __init__(self, model: Model, kind: str, thrust_limits: bool = True):
         import casadi as ca
