@@ -31,6 +31,8 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from flexsim.model.evaluate import BufferFunction, densified  # evaluation only (dense outputs, no copies)
+
 MAX_ELEMENT_ROTATION = 0.6  # rad: the series of theta(h) is exact to 1e-12 below this
 _SERIES = 12  # terms of atan(x)/x = sum (-x^2)^k / (2k + 1)
 
@@ -180,6 +182,7 @@ class StaticProblem:
         U += 0.5 * k_g * sum((ca.dot(hi, hi) - 1) ** 2 for hi in h[1:])
         self.U = U
         self.grad = ca.gradient(U, self.x)
+        self._K: ca.SX | None = None  # dU^2/dx^2, built on first use (once per problem: every solve's jacobian)
         eps = ca.vertcat(*strains)  # (6 n): gamma_1..3, kappa_1..3 of each element
         self._strain_jacobian = ca.Function("exact_beam_strains", [self.x], [ca.jacobian(eps, self.x)])
         self._r, self._h = r, h
@@ -230,8 +233,10 @@ class StaticProblem:
     def solve(self, loads: list[PointLoad], steps: int = 10, tol: float = 1e-11, max_iter: int = 30,
               x0: np.ndarray | None = None) -> StaticSolution:
         """Newton's method on dU/dx = lam Q(x) for lam = 1/steps .. 1; raises ArithmeticError if it fails."""
-        res = self.grad - self.lam * self._generalized(loads)
-        F = ca.Function("exact_beam_static", [self.x, self.lam], [res, ca.jacobian(res, self.x)])
+        Q = self._generalized(loads)
+        res = self.grad - self.lam * Q
+        F = BufferFunction(densified(ca.Function("exact_beam_static", [self.x, self.lam],
+                                                 [res, self.stiffness() - self.lam * ca.jacobian(Q, self.x)])))
         x = self.beam.reference() if x0 is None else np.array(x0, float)
         energy = float(np.max(np.concatenate([self.beam.EI2, self.beam.EI3, self.beam.GJ])) / self.beam.s[-1])
         lam, dlam, taken = 0.0, 1.0 / steps, 0
@@ -248,13 +253,19 @@ class StaticProblem:
         steps = taken
         return self._solution(x, steps)
 
+    def stiffness(self) -> ca.SX:
+        """The Hessian of U (the tangent stiffness without the loads), built once per problem."""
+        if self._K is None:
+            self._K = ca.jacobian(self.grad, self.x)
+        return self._K
+
     def modes(self, x: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
         """Natural frequencies (rad/s, ascending) about the equilibrium x and each mode's share of strain
         energy (n_modes, 6) in extension, shear 2, shear 3, torsion, bending about e2 (flap), bending about e3
         (chord): what the mode is, whatever the deformation has mixed."""
         x = self.beam.reference() if x is None else x
         if self._KM is None:  # the Hessians, built once per problem
-            self._KM = ca.Function("exact_beam_KM", [self.x], [ca.hessian(self.U, self.x)[0],
+            self._KM = ca.Function("exact_beam_KM", [self.x], [self.stiffness(),
                                                               ca.hessian(self.T, self.xdot)[0]])
         K, M = (np.asarray(A) for A in self._KM(x))
         mu, V = np.linalg.eig(np.linalg.solve(K, M))  # mu = 1 / omega^2
@@ -282,10 +293,10 @@ class StaticProblem:
         line search on it stalls); the solution, or None if it does not converge."""
         prev = np.inf
         for _ in range(max_iter):
-            r, K = F(x, lam)
-            r = np.asarray(r).ravel()
+            r, K = F(x, lam)  # dense arrays (views into F's buffers, read before its next call)
+            r = r.ravel()
             try:
-                dx = np.linalg.solve(np.asarray(K), -r)
+                dx = np.linalg.solve(K, -r)
             except np.linalg.LinAlgError:
                 return None
             if not np.all(np.isfinite(dx)):
