@@ -117,10 +117,16 @@ def files(tmp_path_factory):
     return {key: wing_file(d, *key) for key in ((4.0, 6, 8), (8.0, 6, 16))}
 
 
-def test_strip_reversal_is_the_closed_form(files):
+@pytest.fixture(scope="module")
+def strips_4(files):
+    """The L/c = 4 wing (modal beam) with strips: the model of two tests (read, not changed)."""
+    return flexsim.build_model(flexsim.load_aircraft(files[(4.0, 6, 8)]), aero="QS")
+
+
+def test_strip_reversal_is_the_closed_form(strips_4):
     """Strips with the thin-airfoil coefficients give the closed-form reversal (measured 3e-5: the 4 torsion
     shapes' truncation)."""
-    model = flexsim.build_model(flexsim.load_aircraft(files[(4.0, 6, 8)]), aero="QS")
+    model = strips_4
     qa = analytic_reversal(4.0)
     assert reversal(model, qa) == pytest.approx(qa, rel=1e-3)
 
@@ -167,10 +173,10 @@ def test_exact_beam_turns_the_flap_normals_as_the_modal_beam(files, tmp_path, la
                    "at sea level) the flap's moment about the elastic axis is nose up (e c_l_delta fc + c_m_delta = "
                    "+0.12 per rad), so at the Prandtl-Glauert reversal q_R(0) / fc = 14.7 kPa the flexible wing has "
                    "1.32 times its rigid lift per flap and no reversal below its divergence near 21 kPa")
-def test_strip_reversal_scales_with_prandtl_glauert(files):
+def test_strip_reversal_scales_with_prandtl_glauert(strips_4):
     """2-D Prandtl-Glauert similarity: every pressure coefficient scales by fc = 1 / sqrt(1 - M^2), so the
     reversal dynamic pressure is q_R(M = 0) / fc."""
-    model = flexsim.build_model(flexsim.load_aircraft(files[(4.0, 6, 8)]), aero="QS")
+    model = strips_4
     fc = 1.8132
     qa = analytic_reversal(4.0, fc)
     assert qa == pytest.approx(analytic_reversal(4.0) / fc, rel=1e-12)

@@ -181,7 +181,10 @@ def test_small_deformation_frequencies_of_the_uniform_cantilever(root):
 
 @pytest.fixture(scope="module")
 def goland(root):
-    """Goland's wing, p-k (Theodorsen) from 10 to 300 m/s, as the modal beam and as a 20-element exact beam."""
+    """Goland's wing, p-k (Theodorsen) from 10 to 300 m/s (15 speeds), as the modal beam and as a 20-element exact
+    beam. The p-k refines each crossing between grid speeds, so the grid only has to bracket them: 30 speeds
+    gave the same flutter speed and frequency to 2.1e-6 and 9e-7 relative and the same divergence speed (the
+    refinement's tolerance; the checks: 3e-3 and 5e-3), at half the linear models."""
     from flexsim.stability.flutter import pk_method
 
     out = {}
@@ -190,7 +193,7 @@ def goland(root):
                                      {"component.wing.beam": beam, "component.wing.n_elements": 20})
         model = flexsim.build_model(spec, "qs")
         fam = flexsim.linear_family(model, flexsim.wind_tunnel(model, rho=1.225), "CW:wing", circulatory=True)
-        out[beam] = pk_method(fam, np.linspace(10.0, 300.0, 30))
+        out[beam] = pk_method(fam, np.linspace(10.0, 300.0, 15))
     return out
 
 
