@@ -97,9 +97,68 @@ def business_jet_qs(root):
     return spec, build_model(spec, "qs")
 
 
+@pytest.fixture(scope="session")
+def goland_dlm(root):
+    """(spec, model, point, lin): aircraft/goland_wing.toml with the doublet lattice (8 x 12 panels per half, the
+    file's layout), at rest at 165 m/s, 1.02 kg/m^3 (point_at), and its cantilever view linearized there with the
+    lattice's coupling (outputs=False, circulatory=True); read (not changed) by test_dlm_model, test_dlm_time and
+    test_rfa_model (one xdist group, SHARED_GROUPS): one build, one lattice transfer, one set of functions."""
+    import numpy as np
+
+    from flexsim.model.build import build_model
+    from flexsim.model.linearize import linearize, point_at
+    from flexsim.spec import load_aircraft
+
+    spec = load_aircraft(root / "aircraft" / "goland_wing.toml")
+    model = build_model(spec, theory="dlm")
+    x = np.zeros(model.layout.n)
+    x[model.layout.groups["V"]] = [165.0, 0.0, 0.0]
+    point = point_at(model, x, p=(1.02, 1.0, 0.0))
+    return spec, model, point, linearize(model, point, "CW:wing", outputs=False, circulatory=True)
+
+
+@pytest.fixture(scope="session")
+def hale_wing_10(root):
+    """aircraft/hale_wing.toml (the clamped exact beam, 16 strips, a tip load) with 10 elements and quasi-steady
+    strips: its model, read (not changed) by test_block_jacobian and test_exact_growth (one xdist group,
+    SHARED_GROUPS): one build and one block function."""
+    from flexsim.model.build import build_model
+    from flexsim.spec import load_aircraft
+
+    return build_model(load_aircraft(root / "aircraft" / "hale_wing.toml", {"component.wing.n_elements": 10}), "qs")
+
+
+def _light_aircraft_trim(theory: str):
+    from flexsim.equilibrium import FlightCondition, TrimSolver
+    from flexsim.model.build import build_model
+    from test_vlm import RHO, small_aircraft
+
+    model = build_model(small_aircraft(), theory=theory)
+    tr = TrimSolver(model, "flexible").solve(FlightCondition("level", 60.0, RHO, altitude=0.0))
+    assert tr.converged, tr.status
+    return model, tr
+
+
+@pytest.fixture(scope="session")
+def light_vlm_trim():
+    """(model, trim): the light aircraft of tests/test_vlm.py (small_aircraft: wing, tailplane, fin, 60 panels) with
+    the vortex lattice, trimmed flexible in level flight at 60 m/s at sea level; read (not changed) by
+    test_dlm_free_state_space, test_dlm_loaded and test_vlm_time (one xdist group, SHARED_GROUPS)."""
+    return _light_aircraft_trim("vlm")
+
+
+@pytest.fixture(scope="session")
+def light_dlm_trim():
+    """(model, trim): light_vlm_trim's aircraft and trim with the doublet lattice (its loaded form: a free aircraft);
+    read by test_dlm_free_state_space and test_dlm_loaded."""
+    return _light_aircraft_trim("dlm")
+
+
 # modules that read one session fixture above run in one xdist group (the first named), so that it is made once
 SHARED_GROUPS = {"test_export_controls": "test_export", "test_simulate": "test_export",
-                 "test_shapes": "test_business_jet"}
+                 "test_shapes": "test_business_jet", "test_dlm_time": "test_dlm_model",
+                 "test_rfa_model": "test_dlm_model", "test_exact_growth": "test_block_jacobian",
+                 "test_dlm_loaded": "test_dlm_free_state_space", "test_vlm_time": "test_dlm_free_state_space"}
 
 
 def pytest_collection_modifyitems(config, items):

@@ -43,14 +43,10 @@ def _assert_equal(m, args):
     assert len(states) == 3 and all(np.array_equal(a, b) for a, b in zip(states, got[:3]))
 
 
-def _wing(root, n):
-    spec = flexsim.load_aircraft(root / "aircraft" / "hale_wing.toml", {"component.wing.n_elements": n})
-    return flexsim.build_model(spec, "qs")
-
-
 @pytest.fixture(scope="module")
-def wing10(root):
-    return _wing(root, 10)
+def wing10(hale_wing_10):
+    """The 10-element clamped HALE wing (conftest.hale_wing_10, shared with test_exact_growth)."""
+    return hale_wing_10
 
 
 def test_clamped_wing(wing10):

@@ -20,13 +20,13 @@ from flexsim.model.linearize import full_linear_model, increment_linearize, line
 
 sys.path.insert(0, str(Path(__file__).parent))
 from test_dlm_loaded import _toml  # noqa: E402
-from test_vlm import RHO, small_aircraft, small_aircraft_data  # noqa: E402 - the light free aircraft
+from test_vlm import RHO, small_aircraft_data  # noqa: E402 - the light free aircraft
 
 SPEED = 60.0
 
 
 @pytest.fixture(scope="module")
-def served(tmp_path_factory):
+def served(tmp_path_factory, light_dlm_trim):
     """The light aircraft (60 panels) at 60 m/s, sea level: a stability step (US, QS), a flutter step by the p
     method at 58 and 60 m/s and a linearize step (US), all with aero_theory = 'dlm'; and its trim and fitted linear
     model made here directly. The fits about each speed share one fitted model per run (model/fitted.py): the
@@ -62,9 +62,7 @@ at_speeds = [{SPEED}]
 """)
     run_scenario(tmp / "s.toml", tmp / "run", figures=False)
     res = json.loads((tmp / "run/results.json").read_text())
-    model = build_model(small_aircraft(), theory="dlm")
-    tr = TrimSolver(model, "flexible").solve(FlightCondition("level", SPEED, RHO, altitude=0.0))
-    assert tr.converged, tr.status
+    model, tr = light_dlm_trim  # the same aircraft trimmed at SPEED (conftest; shared with test_dlm_loaded)
     return res, tmp / "run", model, tr, increment_linearize(model, tr, "UA", outputs=False, winds=False)
 
 
@@ -144,13 +142,12 @@ def test_the_fits_about_the_trims_share_one_model(served):
         assert np.abs(x - x0).max() <= 1e-12 * np.abs(x0).max(), name
 
 
-def test_quasi_steady_stays_the_vortex_lattices(served):
+def test_quasi_steady_stays_the_vortex_lattices(served, light_vlm_trim):
     """aero = 'QS' on the loaded form: no fit, the vortex lattice's quasi-steady model (its eigenvalues, 1e-9)."""
     res, _, model, tr, _ = served
     (qs,) = [e for e in res["stability"] if e["aero"] == "QS"]
     assert qs.get("aero_fit") is None
-    vlm = build_model(small_aircraft(), theory="vlm")
-    tv = TrimSolver(vlm, "flexible").solve(FlightCondition("level", SPEED, RHO, altitude=0.0))
+    vlm, tv = light_vlm_trim  # small_aircraft with the vortex lattice trimmed at SPEED (conftest)
     w = np.linalg.eigvals(linearize(vlm, tv, "UA", outputs=False).state_matrix())
     got = np.array([a + 1j * b for a, b in qs["eigenvalues"]])
     assert got.size == w.size and np.abs(_closest(w, got) - got).max() <= 1e-9 * np.abs(w).max()

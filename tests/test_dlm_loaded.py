@@ -12,8 +12,6 @@ import numpy as np
 import pytest
 
 from flexsim.aero.panels.vlm import VortexLattice
-from flexsim.equilibrium.conditions import FlightCondition
-from flexsim.equilibrium.free_flight import TrimSolver
 from flexsim.errors import NotAvailable
 from flexsim.linear.frequency import frequency_domain
 from flexsim.model.build import build_model
@@ -23,22 +21,18 @@ from flexsim.model.parts.doublet_lattice import DoubletLatticePart
 from flexsim.model.parts.lattice_increment import LoadedDoubletLattice
 from flexsim.spec import load_aircraft
 
-sys.path.insert(0, str(Path(__file__).parent))
-from test_vlm import RHO, small_aircraft  # noqa: E402 - the light free aircraft of the vortex lattice's tests
+sys.path.insert(0, str(Path(__file__).parent))  # test_vlm: the light free aircraft (conftest's light_*_trim)
 
 SPEED = 60.0
 
 
 @pytest.fixture(scope="module")
-def free():
-    """The light aircraft (wing, tailplane, fin: 60 panels) trimmed in level flight at 60 m/s with the vortex
-    lattice and with the doublet lattice, each linearized in the unrestrained view."""
-    spec = small_aircraft()
+def free(light_vlm_trim, light_dlm_trim):
+    """The light aircraft (wing, tailplane, fin: 60 panels) trimmed in level flight at 60 m/s (SPEED) with the
+    vortex lattice and with the doublet lattice (conftest, shared with test_dlm_free_state_space and
+    test_vlm_time), each linearized in the unrestrained view."""
     out = {}
-    for theory in ("vlm", "dlm"):
-        model = build_model(spec, theory=theory)
-        tr = TrimSolver(model, "flexible").solve(FlightCondition("level", SPEED, RHO, altitude=0.0))
-        assert tr.converged, tr.status
+    for theory, (model, tr) in (("vlm", light_vlm_trim), ("dlm", light_dlm_trim)):
         lin = linearize(model, tr, "UA", outputs=False, circulatory=theory == "dlm", winds=False)
         out[theory] = (model, tr, lin)
     return out

@@ -32,14 +32,11 @@ V, RHO, B = 165.0, 1.02, 0.9144
 
 
 @pytest.fixture(scope="module")
-def goland(root):
+def goland(goland_dlm):
     """Goland's wing with the doublet lattice (8 x 12 panels per half, the file's default layout), linearized
-    at 165 m/s in the cantilever view."""
-    spec = load_aircraft(root / "aircraft/goland_wing.toml")
-    model = build_model(spec, theory="dlm")
-    x = np.zeros(model.layout.n)
-    x[model.layout.groups["V"]] = [V, 0.0, 0.0]
-    lin = linearize(model, point_at(model, x, p=(RHO, 1.0, 0.0)), "CW:wing", outputs=False, circulatory=True)
+    at 165 m/s (V), 1.02 kg/m^3 (RHO) in the cantilever view (conftest.goland_dlm, shared with test_dlm_time and
+    test_rfa_model)."""
+    spec, model, _, lin = goland_dlm
     return spec, model, lin
 
 

@@ -29,9 +29,12 @@ def _lin(model, V):
 
 
 @pytest.fixture(scope="module")
-def goland(root):
-    spec = load_aircraft(root / "aircraft/goland_wing.toml")
-    return spec, build_model(spec, theory="dlm")
+def goland(goland_dlm):
+    """(spec, model, lin): Goland's wing with the doublet lattice and its cantilever view linearized at 165 m/s,
+    1.02 kg/m^3 (RHO) with the coupling, as _lin gives it (conftest.goland_dlm, shared with test_dlm_model and
+    test_rfa_model)."""
+    spec, model, _, lin = goland_dlm
+    return spec, model, lin
 
 
 def pencil(y: np.ndarray, dt: float, order: int) -> np.ndarray:
@@ -50,9 +53,8 @@ def test_the_fitted_part_linearized_is_the_rational_fit(goland):
     the lattice's coupling: Roger's least squares are linear in the table, so the fit of the panel pressures times
     G is the fit of the generalized forces (panel_fit.py); the gust angle is -w_down / U at the foremost
     collocation point."""
-    spec, model = goland
+    spec, model, lin = goland  # the linear model at V = 165 m/s (_lin's)
     V = 165.0
-    lin = _lin(model, V)
     ref = with_rational_fit(lin)
     fit = panel_fit(lin)
     assert fit.n_lag_states == 38 and fit.fit.A.shape == (7, 96, 8) and fit.control_fit is None

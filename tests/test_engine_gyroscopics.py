@@ -138,13 +138,19 @@ def _section_frame(spec, name, s):
     return ca.Function("L", [q], [ca.mtimes(ca.mtimes(C, Lam), C.T)]), st
 
 
-def test_moment_on_an_exact_section_includes_its_elastic_angular_velocity(root):
-    """Engine on an exact wing (3 elements): M_thrust = -(omega + omega_el) x Lambda_b h, with omega_el from
-    central differences of the section frame, [omega_el x] = Lambda_b' Lambda_b^T."""
+@pytest.fixture(scope="module")
+def rotor_on_exact_wing(root):
+    """(h, model, section frame function, structure): tests/data/exact_free.toml with a rotor of h = 50 kg m^2/s
+    at s = 10 m on the exact right wing (two tests; read, not changed)."""
     h, s = 50.0, 10.0
     spec = _exact_free(root, h, s)
-    model = build_model(spec, "qs")
-    Lf, st = _section_frame(spec, "wing_right", s)
+    return (h, build_model(spec, "qs"), *_section_frame(spec, "wing_right", s))
+
+
+def test_moment_on_an_exact_section_includes_its_elastic_angular_velocity(rotor_on_exact_wing):
+    """Engine on an exact wing (3 elements): M_thrust = -(omega + omega_el) x Lambda_b h, with omega_el from
+    central differences of the section frame, [omega_el x] = Lambda_b' Lambda_b^T."""
+    h, model, Lf, st = rotor_on_exact_wing
     lay = model.layout
     rng = np.random.default_rng(7)
     x = np.zeros(model.n_x)
@@ -160,15 +166,12 @@ def test_moment_on_an_exact_section_includes_its_elastic_angular_velocity(root):
     assert _loads(model, x)[9:12] == pytest.approx(-np.cross(w + om_el, h * Lam @ e), rel=1e-8, abs=1e-8)
 
 
-def test_free_motion_with_a_rotor_on_an_exact_wing_conserves_energy_and_angular_momentum(root):
+def test_free_motion_with_a_rotor_on_an_exact_wing_conserves_energy_and_angular_momentum(rotor_on_exact_wing):
     """No air, gravity or damping, a rotor of h = 50 kg m^2/s on the exact right wing: T + U and the inertial
     linear momentum are constant (the gyroscopic moment does no work and is internal), and so is the angular
     momentum of the structure plus the rotor's C_ib Lambda_b h, over 5 s of tumbling (DOP853, rtol 1e-10). The
     rotor's part changes by far more than the tolerance (it is needed to conserve the sum)."""
-    h, s = 50.0, 10.0
-    spec = _exact_free(root, h, s)
-    model = build_model(spec, "qs")
-    Lf, st = _section_frame(spec, "wing_right", s)
+    h, model, Lf, _ = rotor_on_exact_wing
     lay = model.layout
     rng = np.random.default_rng(3)
     x0 = np.zeros(model.n_x)

@@ -19,12 +19,13 @@ from flexsim.model.block_jacobian import called_instructions
 
 
 @pytest.fixture(scope="module")
-def counts(root):
-    """n -> (residual instructions, block function instructions)."""
+def counts(root, hale_wing_10):
+    """n -> (residual instructions, block function instructions); the 10-element wing is conftest.hale_wing_10
+    (shared with test_block_jacobian)."""
     out = {}
     for n in (10, 20, 100):
-        spec = flexsim.load_aircraft(root / "aircraft" / "hale_wing.toml", {"component.wing.n_elements": n})
-        m = flexsim.build_model(spec, "qs")
+        m = hale_wing_10 if n == 10 else flexsim.build_model(
+            flexsim.load_aircraft(root / "aircraft" / "hale_wing.toml", {"component.wing.n_elements": n}), "qs")
         s = m.symbols
         out[n] = (ca.Function("residual", s.inputs, [s.residual]).n_instructions(),
                   called_instructions(m.functions.lin_blocks()))

@@ -27,15 +27,11 @@ PK_FLUTTER, PK_OMEGA, PK_DIVERGENCE = 165.107, 70.53, 326.3  # goland_wing_3d.to
 
 
 @pytest.fixture(scope="module")
-def goland(root):
-    """Goland's wing with the doublet lattice (8 x 12 panels per half), the cantilever view at 165 m/s with its
-    coupling, and the same with the fit's lag states."""
-    spec = load_aircraft(root / "aircraft/goland_wing.toml")
-    model = build_model(spec, theory="dlm")
-    x = np.zeros(model.layout.n)
-    x[model.layout.groups["V"]] = [V, 0.0, 0.0]
-    point = point_at(model, x, p=(RHO, 1.0, 0.0))
-    lin = linearize(model, point, "CW:wing", outputs=False, circulatory=True)
+def goland(goland_dlm):
+    """Goland's wing with the doublet lattice (8 x 12 panels per half), the cantilever view at 165 m/s (V),
+    1.02 kg/m^3 (RHO) with its coupling (conftest.goland_dlm, shared with test_dlm_model and test_dlm_time), and
+    the same with the fit's lag states."""
+    _, model, point, lin = goland_dlm
     return model, point, lin, with_rational_fit(lin)
 
 

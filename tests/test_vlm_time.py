@@ -37,9 +37,10 @@ def _trimmed(data):
 
 
 @pytest.fixture(scope="module")
-def small():
-    """The light aircraft (tests/test_vlm.py small_aircraft) trimmed at 60 m/s, with one run context."""
-    model, tr = _trimmed(small_aircraft_data())
+def small(light_vlm_trim):
+    """The light aircraft (tests/test_vlm.py small_aircraft) trimmed at 60 m/s (conftest.light_vlm_trim: _trimmed
+    of its data, shared with test_dlm_loaded and test_dlm_free_state_space), with one run context."""
+    model, tr = light_vlm_trim
     return model, tr, api.RunContext()
 
 
