@@ -94,17 +94,47 @@ def _arrow_jacobian(expr, wrt):
     """ca.jacobian(expr, wrt) with its dense rows (the body's equations: sums of every load) taken apart: with
     them, no two columns could share a seed (and no two rows, where every row reads the body states), so
     CasADi's colouring would seed each column alone; without them the sparse rows colour well, the few dense
-    ones take a seed each in reverse mode (the arrowhead pattern)."""
+    ones take a seed each in reverse mode (the arrowhead pattern). The sparse rows' jacobian is
+    ``_split_forward``'s (the same expressions as CasADi's one call)."""
     counts = np.diff(np.asarray(ca.jacobian_sparsity(expr, wrt).T.colind()))  # nonzeros per row
     if not counts.size:
         return ca.jacobian(expr, wrt)
     dense = counts > 8 * max(float(np.median(counts)), 1.0) + 16
     if not dense.any() or dense.all():
-        return ca.jacobian(expr, wrt)
+        return _split_forward(expr, wrt, counts)
     thin, thick = np.flatnonzero(~dense), np.flatnonzero(dense)
-    J = ca.vertcat(ca.jacobian(expr[thin.tolist()], wrt), ca.jacobian(expr[thick.tolist()], wrt))
+    J = ca.vertcat(_split_forward(expr[thin.tolist()], wrt, counts[thin]), ca.jacobian(expr[thick.tolist()], wrt))
     order = np.argsort(np.concatenate([thin, thick]))
     return J[order.tolist(), :]
+
+
+# CasADi's choice between forward and reverse mode for an SX jacobian (FunctionInternal::get_partition): forward
+# when AD_WEIGHT * (forward colours) <= (1 - AD_WEIGHT) * (reverse colours); its default weight, measured on
+# dense m x n jacobians of CasADi 3.8 (forward up to n = 2 m, reverse beyond). FORWARD_BATCH: the directions one
+# forward sweep carries (its max_num_dir), so a row with more nonzeros than that needs sweeps of its own.
+AD_WEIGHT, FORWARD_BATCH = 0.33, 64
+
+
+def _split_forward(expr, wrt, counts):
+    """ca.jacobian(expr, wrt), the same expressions, cheaper where CasADi takes forward mode: a few rows with many
+    nonzeros (the force rows of the body, sums of every strip's load: 300 at 45 elements per wing) set the number
+    of forward directions (colours) for every row, and each direction is a sweep over the whole graph (8 s of
+    the 45-element flying wing's 9); taken apart, in forward mode each, the wide rows sweep their own small graph
+    with their many directions and the others the large graph with few. A forward-mode derivative of one output
+    is the same expression whichever outputs are differentiated with it (the seeds of one colour never meet in a
+    row that reads them), so the numbers are the same bit for bit. Where CasADi's pick of the mode is not clearly
+    forward (within 10 % of its threshold), or no row is wide, the one call."""
+    wide = counts > max(FORWARD_BATCH, 2 * float(np.median(counts)))
+    if not wide.any() or wide.all():
+        return ca.jacobian(expr, wrt)
+    sp = ca.jacobian_sparsity(expr, wrt)
+    forward, reverse = sp.uni_coloring(sp.T).size2(), sp.T.uni_coloring(sp).size2()
+    if not 1.1 * AD_WEIGHT * forward < (1 - AD_WEIGHT) * reverse:
+        return ca.jacobian(expr, wrt)
+    a, b = np.flatnonzero(wide), np.flatnonzero(~wide)
+    fwd = {"allow_reverse": False}
+    J = ca.vertcat(ca.jacobian(expr[a.tolist()], wrt, fwd), ca.jacobian(expr[b.tolist()], wrt, fwd))
+    return J[np.argsort(np.concatenate([a, b])).tolist(), :]
 
 
 class BlockJacobian:
