@@ -55,7 +55,7 @@ from .options import AeroOptions, lag_name
 from .parts import registry
 from .parts.base import AERODYNAMIC, EXTERNAL, GRAVITY, INERTIA, AeroPart, Assembly
 from .placement import Placed, PlacedMass, Placement
-from .symbols import ChainBlocks, ModelSymbols, OpenInput
+from .symbols import ChainBlocks, Merged, ModelSymbols, OpenInput
 
 PARAMS = ("rho", "fc", "g", "load_scale")
 PARAM_DEFAULTS = (1.225, 1.0, 9.80665, 1.0)
@@ -372,8 +372,9 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     # each open input's closure (strips: alpha_eff = C z + D alpha_qs by the lag states, or alpha_qs)
     aeff = _closure(opened, alpha_qs, x, layout)
     r_closed = ca.substitute(r_core, alpha_eff, aeff) if opened else r_core
-    if holders.numel():  # one graph for the repeated subexpressions the substitution leaves (exact beams' chains)
-        r_core, r_closed, alpha_qs, aeff = ca.cse([r_core, r_closed, alpha_qs, aeff])
+    # one graph for the repeated subexpressions the substitution leaves (exact beams' chains), made when a function
+    # first reads it (symbols.Merged)
+    graph = Merged([r_core, r_closed, alpha_qs, aeff], merge=bool(holders.numel()))
     if blocks is not None:  # the cut values as the closed model has them (the resultants read alpha_eff); only
         # evaluated, never differentiated (block_jacobian.py), so its repeated subexpressions are left (ca.cse would
         # cost more to build than they cost to evaluate, and gives the same numbers)
@@ -383,10 +384,10 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     for part, b in opened:
         m, mt = b.open_symbol.numel(), b.transfer_inputs.numel()
         one = len(opened) == 1
-        open_inputs.append(OpenInput(part.key, b.open_symbol, alpha_qs if one else alpha_qs[at:at + m],
-                                     aeff if one else aeff[at:at + m], U_all if one else U_all[at_t:at_t + mt]))
+        open_inputs.append(OpenInput(part.key, b.open_symbol, graph, slice(None) if one else slice(at, at + m),
+                                     U_all if one else U_all[at_t:at_t + mt]))
         at, at_t = at + m, at_t + mt
-    sym = ModelSymbols(xdot, x, u, wind, p, r_core, r_closed, T, nu, out_all, load_vec,
+    sym = ModelSymbols(xdot, x, u, wind, p, graph, T, nu, out_all, load_vec,
                        ca.horzcat(*strip_r) if strip_r else ca.SX(3, 0), nodes_all, tuple(open_inputs), blocks)
     model = Model(
         spec=spec, options=options, layout=layout, controls=controls, structure=st, aero_parts=tuple(aero_parts),

@@ -94,6 +94,21 @@ class ModelFunctions:
             return ca.Function("residual", s.inputs, [s.residual], ["xdot", "x", "u", "w", "p"], ["r"])
         return self._get("residual", make)
 
+    def residual_as_built(self) -> ca.Function:
+        """(xdot, x, u, w, p) -> r: ``residual`` from the residual as built, before its repeated subexpressions are
+        merged (symbols.Merged): the same numbers, for a caller that only evaluates it (a trim of a model with exact
+        beams, whose jacobians come from the cut form's blocks), so that the merge is made only for the functions
+        that need it (those differentiated, and the time marching, which evaluates the residual at every step: the
+        merged one is the cheaper, 5.9 against 7.9 ms at 45 elements per wing). The residual itself where nothing
+        is merged."""
+        s = self._sym
+        if not s.graph.merges:
+            return self.residual()
+
+        def make():
+            return ca.Function("residual", s.inputs, [s.residual_as_built], ["xdot", "x", "u", "w", "p"], ["r"])
+        return self._get("residual_as_built", make)
+
     def _jacobian(self, name: str) -> ca.SX:
         """One of the residual's exact jacobians as an expression: E = dr/dxdot, J = -dr/dx, Bu = -dr/du, Bw =
         -dr/dw; each is built once per model (seconds for a large one) and shared by the functions that hold it
@@ -195,6 +210,19 @@ class ModelFunctions:
             s = self._sym
             return ca.Function("outputs", s.inputs, [s.closed(s.outputs_open)], ["xdot", "x", "u", "w", "p"], ["y"])
         return self._get("outputs", make)
+
+    def outputs_as_built(self) -> ca.Function:
+        """``outputs`` with the open inputs' closures as built (symbols.Merged; ``residual_as_built``): the same
+        numbers, for a caller that only evaluates them (a trim's deflections); ``outputs`` itself where nothing is
+        merged."""
+        s = self._sym
+        if not s.graph.merges:
+            return self.outputs()
+
+        def make():
+            return ca.Function("outputs", s.inputs, [s.closed_as_built(s.outputs_open)], ["xdot", "x", "u", "w", "p"],
+                               ["y"])
+        return self._get("outputs_as_built", make)
 
     def output_jacobians(self) -> ca.Function:
         """(xdot, x, u, w, p) -> (y, dy/dxdot, dy/dx, dy/du, dy/dw): the outputs linearized."""

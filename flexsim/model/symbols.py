@@ -15,18 +15,48 @@ from dataclasses import dataclass
 import casadi as ca
 
 
+class Merged:
+    """Expressions whose repeated subexpressions are merged into one graph (``ca.cse``) when first read
+    (``merged``), with ``raw``, the expressions as built: the same numbers where evaluated (the same operations
+    on the same values), but the merged graph is smaller and its derivatives are the ones every function takes
+    (reverse mode sums a shared node's adjoints before it propagates them). For the exact beams' chains, whose
+    substitutions leave many repeats (build.py), the merge costs more than the graph's building (3.6 s of CPU at 45
+    elements per wing), and a trim and its linear models (from the cut form's blocks) never need it. ``merge``
+    False (no repeats worth merging): ``merged`` is ``raw``."""
+
+    def __init__(self, exprs, merge: bool):
+        self.raw = tuple(exprs)
+        self.merges = merge
+        self._merged = None if merge else self.raw
+
+    @property
+    def merged(self) -> tuple:
+        if self._merged is None:
+            self._merged = tuple(ca.cse(list(self.raw)))
+        return self._merged
+
+
 @dataclass(frozen=True)
 class OpenInput:
     """An aerodynamic part's input left open in ``ModelSymbols.residual_open``: ``symbol`` (m,), its quasi-steady
     value ``quasi_steady`` and its value in the state-space model ``closure`` (expressions of the model's symbols),
     and ``transfer_inputs``, the expressions whose values at an operating point fix the part's frequency transfer
-    (strips: the airspeed of each strip)."""
+    (strips: the airspeed of each strip). The first two are entries ``at`` (a slice) of the model's merged
+    expressions ``graph`` (its merged[2] and [3]: every part's, ModelSymbols.graph)."""
 
     part: str  # the aerodynamic part's name (its registry key)
     symbol: ca.SX
-    quasi_steady: ca.SX
-    closure: ca.SX
+    graph: Merged
+    at: slice
     transfer_inputs: ca.SX
+
+    @property
+    def quasi_steady(self) -> ca.SX:
+        return self.graph.merged[2][self.at]
+
+    @property
+    def closure(self) -> ca.SX:
+        return self.graph.merged[3][self.at]
 
     @property
     def size(self) -> int:
@@ -60,8 +90,7 @@ class ModelSymbols:
     u: ca.SX
     w: ca.SX
     p: ca.SX
-    residual_open: ca.SX
-    residual: ca.SX
+    graph: Merged  # [residual_open, residual, every open input's quasi-steady value, their closures]
     kinetic_energy: ca.SX
     velocities: ca.SX  # nu = [V, omega, qd], the kinetic energy's variables
     outputs_open: ca.SX
@@ -70,6 +99,21 @@ class ModelSymbols:
     beam_nodes: ca.SX
     open_inputs: tuple[OpenInput, ...] = ()
     blocks: ChainBlocks | None = None  # the residual in local form (exact beams), for its jacobians
+
+    @property
+    def residual_open(self) -> ca.SX:
+        """The residual with the open inputs as symbols (merged: Merged)."""
+        return self.graph.merged[0]
+
+    @property
+    def residual(self) -> ca.SX:
+        """The residual, every open input closed (merged: Merged)."""
+        return self.graph.merged[1]
+
+    @property
+    def residual_as_built(self) -> ca.SX:
+        """``residual`` before its repeats are merged (Merged.raw): the same numbers where only evaluated."""
+        return self.graph.raw[1]
 
     @property
     def inputs(self) -> list:
@@ -97,6 +141,13 @@ class ModelSymbols:
         if not self.open_inputs:
             return expr
         return ca.substitute(expr, self.open_symbols, self.closures)
+
+    def closed_as_built(self, expr):
+        """``closed``, with the closures before their repeats are merged (Merged.raw): the same numbers where only
+        evaluated."""
+        if not self.open_inputs:
+            return expr
+        return ca.substitute(expr, self.open_symbols, self.graph.raw[3])
 
     def content(self) -> list:
         """Every expression of the model (the function store's key, function_store.py)."""
