@@ -104,7 +104,7 @@ class TrimSolver:
         # the beams' chains would be a second graph of tens of millions of instructions
         self._chain_rule = model.structure.nonlinear
         if self._chain_rule:
-            r = model.functions.residual()(xd, x, u, ca.DM.zeros(model.n_wind), par[0:NP])
+            r = model.functions.residual_as_built()(xd, x, u, ca.DM.zeros(model.n_wind), par[0:NP])
             self._xd = ca.Function("trim_xd", [x], [xd, ca.jacobian(xd, x)])
         else:
             E, f = model.functions.dae()(x, u, ca.DM.zeros(model.n_wind), par[0:NP])
@@ -586,7 +586,8 @@ def _unknowns(model: Model, x: np.ndarray, u: np.ndarray, omega_turn: float) -> 
 
 def _deflections(model: Model, x: np.ndarray, u: np.ndarray, p: np.ndarray) -> dict:
     """Static tip deflection and twist, and root loads, of every component at a steady state."""
-    y = model.functions.dense("outputs")(equilibrium_rates(model, x), x, u, np.zeros(model.n_wind), p)[0].ravel()
+    y = model.functions.dense("outputs_as_built")(equilibrium_rates(model, x), x, u, np.zeros(model.n_wind),
+                                                  p)[0].ravel()
     out = {}
     units = {"tip_deflection": ("tip_deflection_m", 1.0), "tip_twist": ("tip_twist_deg", np.degrees(1.0)),
              "root_shear": ("root_shear_N", 1.0), "root_bending": ("root_bending_Nm", 1.0),
