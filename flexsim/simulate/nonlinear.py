@@ -57,6 +57,39 @@ class SymbolicOde:
     out: ca.Function
 
 
+def _ode_with_jacobian(t, x, expl, dyn, Edd, rhs) -> ca.Function:
+    """xdot(t, x) = e + S E_dd^-1 b for CVODES: the explicit rows e(t, x) (kinematic, lag), the dynamic rows
+    solved numerically (E_dd(t, x) nu' = b(t, x), LU), S placing them. Its Jacobian (CVODES' Newton matrix) is
+    assembled from the pieces, differentiating E_dd nu' - b with nu' held at the rates' value:
+
+        dxdot/dz = de/dz + S E_dd^-1 (db/dz - d(E_dd nu')/dz|_nu'),  z = x or t,
+
+    (differentiating E_dd nu' = b), given to CasADi as the function's custom Jacobian; CasADi's own Jacobian of
+    the solved rates (a symbolic solve, or the solve node's derivative through every direction of E_dd) costs
+    several times more to build and to evaluate."""
+    n, nd = x.numel(), dyn.size
+    y = ca.SX.sym("nu_dot", nd)
+    g = rhs - ca.mtimes(Edd, y) if nd else ca.SX(0, 1)
+    pieces = ca.Function("pieces", [t, x], [expl, Edd, rhs])
+    dpieces = ca.Function("dpieces", [t, x, y], [ca.jacobian(expl, x), ca.jacobian(g, x),
+                                                 ca.jacobian(expl, t), ca.jacobian(g, t)])
+    S = ca.DM(ca.Sparsity.triplet(n, nd, [int(i) for i in dyn], list(range(nd))), 1.0)  # places the dynamic rows
+    tm, xm, xdot = ca.MX.sym("t"), ca.MX.sym("x", n), ca.MX.sym("xdot", n)
+    e, A, b = pieces(tm, xm)
+    de_x, g_x, de_t, g_t = dpieces(tm, xm, xdot[dyn.tolist()] if nd else ca.MX(0, 1))
+    if nd:
+        rates = e + ca.mtimes(S, ca.solve(A, b, "lapacklu"))
+        jx = de_x + ca.mtimes(S, ca.solve(A, g_x, "lapacklu"))
+        jt = de_t + ca.mtimes(S, ca.solve(A, g_t, "lapacklu"))
+    else:
+        rates, jx, jt = e, de_x, de_t
+    jac = ca.Function("jac_rates", [tm, xm, xdot], [jt, jx], ["t", "x", "out_xdot"], ["jac_xdot_t", "jac_xdot_x"])
+    # forward and reverse modes off: CasADi then differentiates the rates through the custom Jacobian only
+    return ca.Function("rates", [tm, xm], [rates], ["t", "x"], ["xdot"],
+                       {"custom_jacobian": jac, "jac_penalty": 0, "enable_forward": False, "enable_reverse": False,
+                        "enable_fd": False})
+
+
 class NonlinearSimulator:
     """The ODE of a model at fixed parameters p with a disturbance field and control histories.
 
@@ -98,21 +131,12 @@ class NonlinearSimulator:
         wind_O = ca.vertcat(*wind_at(self.disturbances, R[0], R[1], R[2])) if self.disturbances else ca.DM.zeros(3)
         y_of = s.closed(s.outputs_open)
         y_of = ca.substitute([y_of], subs_in, subs_out)[0]
-        if model.structure.nonlinear:
-            # exact beams: the mass matrix depends on q through long expressions, so E_dd nu' = rhs_d is solved
-            # numerically inside the function (an MX linear-solve node, differentiable) instead of symbolically
-            expl, dyn, Edd, rhs = explicit_rates(model.layout, r, s.xdot, self.free, pieces=True)
-            pieces = ca.Function("pieces", [t, x], [expl, Edd, rhs])
-            tm, xm = ca.MX.sym("t"), ca.MX.sym("x", x.numel())
-            e, A, b = pieces(tm, xm)
-            sel = np.zeros((x.numel(), dyn.size))
-            sel[dyn, np.arange(dyn.size)] = 1.0
-            xdot_m = e + ca.mtimes(ca.DM(sel), ca.solve(A, b, "lapacklu")) if dyn.size else e
-            yfun = ca.Function("y_of", [t, x, s.xdot], [y_of, u_expr, wind_O])
-            return SymbolicOde(tm, xm, xdot_m, ca.Function("out", [tm, xm], yfun(tm, xm, xdot_m)))
-        xdot = explicit_rates(model.layout, r, s.xdot, self.free)
-        y = ca.substitute([y_of], [s.xdot], [xdot])[0]
-        return SymbolicOde(t, x, xdot, ca.Function("out", [t, x], [y, u_expr, wind_O]))
+        expl, dyn, Edd, rhs = explicit_rates(model.layout, r, s.xdot, self.free, pieces=True)
+        ode = _ode_with_jacobian(t, x, expl, dyn, Edd, rhs)
+        tm, xm = ca.MX.sym("t"), ca.MX.sym("x", x.numel())
+        xdot_m = ode(tm, xm)
+        yfun = ca.Function("y_of", [t, x, s.xdot], [y_of, u_expr, wind_O])
+        return SymbolicOde(tm, xm, xdot_m, ca.Function("out", [tm, xm], yfun(tm, xm, xdot_m)))
 
     def parametric_rhs(self) -> "ParametricRhs":
         """F(t, x) of the ETD march (built on first use, compiled if asked; see ParametricRhs)."""
