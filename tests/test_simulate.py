@@ -403,3 +403,27 @@ def test_background_compile_runs_once_and_is_picked_up(tmp_path, monkeypatch):
     assert fn2 is None and kind2.startswith("virtual machine (compiling failed") and not lib2.exists()
     monkeypatch.setenv("FLEXSIM_COMPILE", "0")
     assert compiled.compiled_or_pending(_tiny_function())[1] == "virtual machine"
+
+
+def test_cvodes_jacobian_from_the_pieces_equals_differences_of_the_rates(goland):
+    """CVODES' Newton matrix uses the rates' Jacobian assembled from E_dd nu' = b (simulate/nonlinear.py,
+    _ode_with_jacobian: de/dx + S E_dd^-1 (db/dx - d(E_dd nu')/dx)), not CasADi's own: it equals central
+    differences of the rates (the clamped Goland wing with Jones lags at 142 m/s, off the equilibrium), and the
+    held states' rows are zero."""
+    import casadi as ca
+
+    eq = clamped_equilibrium(goland, Condition(142.0, 1.225, g=0.0))
+    free = np.concatenate([linearize(goland, eq, "CW:wing").states, goland.layout.groups["R"]])
+    sim = NonlinearSimulator(goland, eq.p, eq.u, free=free)
+    ode = sim.symbolic_ode
+    f = ca.Function("f", [ode.t, ode.x], [ode.xdot])
+    rng = np.random.default_rng(1)
+    x = eq.x.copy()
+    x[free] += 1e-2 * rng.standard_normal(free.size)
+    J = np.array(ca.Function("J", [ode.t, ode.x], [ca.jacobian(ode.xdot, ode.x)])(0.1, x))
+    h = 1e-6
+    fd = np.column_stack([(np.array(f(0.1, x + h * e)) - np.array(f(0.1, x - h * e))).ravel() / (2 * h)
+                          for e in np.eye(goland.n_x)])
+    assert np.abs(J - fd).max() < 1e-6 * np.abs(fd).max()
+    held = np.setdiff1d(np.arange(goland.n_x), free)
+    assert held.size and np.all(J[held] == 0.0)

@@ -115,6 +115,11 @@ class NonlinearSimulator:
         self._integrators: dict = {}
         self._parametric_rhs: ParametricRhs | None = None
 
+    @property
+    def symbolic_ode(self) -> "SymbolicOde":
+        """The run's ODE (t, x, xdot(t, x), outputs) as CVODES integrates it (built on first use)."""
+        return self._symbolic
+
     @cached_property
     def _symbolic(self) -> "SymbolicOde":
         """The inputs and the wind field substituted into the model: t, x, xdot(t, x), u(t), the outputs."""
