@@ -63,8 +63,8 @@ def test_recording_of_a_bent_exact_wing_draws_its_exact_deformation(bent, tmp_pa
     linearized geometry (a + B q) keeps; the leading and trailing edges 0.5 m fore and aft of it (flap bending
     turns the sections about the chord). The march at rtol 1e-5, atol 1e-7 (CVODES; the test 15.6 -> 13.9 s of
     CPU against the default 1e-8, 1e-9): what is checked is the recording of the run's own states, and its nodes
-    differ from a march at rtol 1e-8, atol 1e-10 by 8e-8 m (the checks' tolerances: 2e-6 m, float32 in the file;
-    1e-3 m)."""
+    differ from a march at rtol 1e-9, atol 1e-11 by 1.6e-8 m (8.6e-8 m with CasADi's own Jacobian of the rates
+    before; the checks' tolerances: 2e-6 m, float32 in the file; 1e-3 m)."""
     model, eq = bent
     lay = model.layout
     free = np.concatenate([lay.groups["q"], lay.groups["qd"]])
