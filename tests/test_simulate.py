@@ -106,7 +106,7 @@ def test_free_motion_conserves_energy_and_momentum(root):
     its second (1230 rad/s, the wings' highest 200) would set the march's steps at this tolerance (22 s of CPU
     against 9 s); the laws hold for any set of shapes (measured drifts at rtol = atol = 1e-10: energy 1.3e-8,
     momenta 4e-11 and 1.4e-8; with the fin's second shape 6.6e-7, 3e-12, 1.3e-9). CVODES at rtol = atol = 1e-9
-    (its 10 s march 40 % cheaper than at 1e-10): drifts 7.4e-8, 2.6e-10 and 8.5e-8, the march's own error still
+    (its 10 s march 40 % cheaper than at 1e-10): drifts 7.2e-8, 2.4e-10 and 8.4e-8, the march's own error still
     a twelfth of the 1e-6 checked."""
     spec = load_aircraft(root / "tests" / "data" / "stick_aircraft.toml")
     # the body with two wings and a fin: asymmetric enough to tumble, small enough to integrate tightly
