@@ -48,7 +48,7 @@ def wind_expression(model: Model, x, disturbances):
 
 @dataclass(frozen=True)
 class SymbolicOde:
-    """The ODE of a run with its inputs and wind field substituted: time t, state x (SX, or MX with exact beams),
+    """The ODE of a run with its inputs and wind field substituted: time t, state x (MX),
     xdot(t, x), and the function (t, x) -> (outputs, controls, wind at O)."""
 
     t: object
