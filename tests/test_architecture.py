@@ -6,6 +6,7 @@ registries name exactly what the files may say, and the analyses import only the
 from __future__ import annotations
 
 import ast
+import functools
 from pathlib import Path
 
 import pytest
@@ -181,32 +182,43 @@ def _loaded_with(module: str) -> tuple[set[str], set[str]]:
         seen.add(m)
         parts = m.split(".")
         todo += [".".join(parts[:i]) for i in range(1, len(parts))]  # the packages an import runs
-        path = MODULES[m]
-        package = m if path.name == "__init__.py" else m.rpartition(".")[0]
-        body = list(ast.parse(path.read_text()).body)
-        while body:
-            node = body.pop(0)
-            if isinstance(node, ast.If) and "TYPE_CHECKING" not in ast.unparse(node.test):
-                body += node.body + node.orelse
-            elif isinstance(node, ast.Try):
-                body += node.body + node.orelse + node.finalbody + [n for h in node.handlers for n in h.body]
-            elif isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom):
-                base = node.module or ""
-                if node.level:
-                    base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else []))
-                names = [f"{base}.{a.name}" for a in node.names] if base else []
-            if not isinstance(node, (ast.Import, ast.ImportFrom)):
-                continue
-            for name in names:
-                if name.startswith("flexsim"):
-                    known = _known(name)
-                    if known:
-                        todo.append(known)
-                else:
-                    other.add(name)
+        flexsim_modules, names = _module_level_imports(m)
+        todo += flexsim_modules
+        other |= names
     return seen, other
+
+
+@functools.cache
+def _module_level_imports(m: str) -> tuple[list[str], frozenset[str]]:
+    """The flexsim modules and the other names that module ``m``'s own statements (outside functions, classes and
+    ``if TYPE_CHECKING:``) import; each file parsed once per session (the roots below share most modules)."""
+    path = MODULES[m]
+    package = m if path.name == "__init__.py" else m.rpartition(".")[0]
+    body = list(ast.parse(path.read_text()).body)
+    known_modules, other = [], set()
+    while body:
+        node = body.pop(0)
+        if isinstance(node, ast.If) and "TYPE_CHECKING" not in ast.unparse(node.test):
+            body += node.body + node.orelse
+        elif isinstance(node, ast.Try):
+            body += node.body + node.orelse + node.finalbody + [n for h in node.handlers for n in h.body]
+        elif isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom):
+            base = node.module or ""
+            if node.level:
+                base = ".".join(package.split(".")[: len(package.split(".")) - node.level + 1] + ([base] if base else []))
+            names = [f"{base}.{a.name}" for a in node.names] if base else []
+        if not isinstance(node, (ast.Import, ast.ImportFrom)):
+            continue
+        for name in names:
+            if name.startswith("flexsim"):
+                known = _known(name)
+                if known:
+                    known_modules.append(known)
+            else:
+                other.add(name)
+    return known_modules, frozenset(other)
 
 
 @pytest.mark.parametrize("roots, never", [
