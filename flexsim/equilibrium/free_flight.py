@@ -364,23 +364,17 @@ class TrimSolver:
         gravity, point loads and pull-up rate scaled by lambda = 1/4 ... 1 (every force of steady flight scales with
         lambda, so the deflection grows from near zero), the step halved where Newton fails: (z, jacobian) or None."""
         z0 = self._rigid_start(z0, lb, ub, par, sc, kin_scale)
-        lam, step, z, J = 0.0, 0.25, z0, None
-        self.reached = 0.0  # the load fraction reached (what a failure reports)
-        while lam < 1.0:
-            nxt = min(1.0, lam + step)
+
+        def at(lam, z, J):
             p = par.copy()
-            p[[0, 2, 3, self.n_p + 2]] *= nxt
+            p[[0, 2, 3, self.n_p + 2]] *= lam
             found = self._chord(np.clip(z, lb, ub), lb, ub, p, sc, kin_scale, tol, 20, J, project=True)
             if found is None and J is not None:
                 found = self._chord(np.clip(z, lb, ub), lb, ub, p, sc, kin_scale, tol, 20, None, project=True)
-            if found is None:
-                step /= 2
-                if step < 1.0 / 64:
-                    return None
-                continue
-            (z, J), lam, step = found, nxt, min(2 * step, 0.5)
-            self.reached = lam
-        return z, J
+            return found
+
+        found, self.reached = _continued(at, z0, None)  # reached: the load fraction (what a failure reports)
+        return found
 
     def solve(self, cond: FlightCondition, start: "Trim | None" = None, tol: float = 1e-8) -> Trim:
         """Trim at ``cond``: Gauss-Newton from ``start`` (a converged trim, its velocity scaled to the speed),
@@ -629,25 +623,39 @@ class TrimSolver:
         ``cond`` held), from a quarter of the way on, the step halved where Newton fails down to 1/64 and
         doubled (to half the way) after a success: (z, jacobian) or None; ``reached_speed`` the last speed
         trimmed."""
-        lay = self.model.layout
-        iv = lay.groups["V"]
-        frac, step, z, J = 0.0, 0.25, base.z, base.jacobian
-        self.reached_speed = base.speed
-        while frac < 1.0:
-            nxt = min(1.0, frac + step)
-            c = cond if nxt == 1.0 else replace(cond, speed=base.speed + nxt * (cond.speed - base.speed))
+        iv = self.model.layout.groups["V"]
+
+        def speed(frac):
+            return cond.speed if frac == 1.0 else base.speed + frac * (cond.speed - base.speed)
+
+        def at(frac, z, J):
+            c = replace(cond, speed=speed(frac)) if frac < 1.0 else cond
             lb, ub, par = self.bounds(c, relaxed)
             z0 = z.copy()
             z0[iv] *= c.speed / max(np.linalg.norm(z0[iv]), 1e-9)
-            found = self._newton(np.clip(z0, lb, ub), lb, ub, par, self.scales(c), self.kinematic_scales(c), tol, J0=J)
-            if found is None:
-                step /= 2
-                if step < 1.0 / 64:
-                    return None
-                continue
-            (z, J), frac, step = found, nxt, min(2 * step, 0.5)
-            self.reached_speed = c.speed
-        return z, J
+            return self._newton(np.clip(z0, lb, ub), lb, ub, par, self.scales(c), self.kinematic_scales(c), tol, J0=J)
+
+        found, frac = _continued(at, base.z, base.jacobian)
+        self.reached_speed = speed(frac) if frac > 0.0 else base.speed
+        return found
+
+
+def _continued(at, z, J):
+    """The continuation both trims' paths take (in load, in speed): ``at(fraction, z, J)`` solves at a fraction of
+    the way from the start ``z`` (its jacobian ``J`` or None), (z, J) or None; steps from a quarter of the way,
+    halved where it fails down to 1/64, doubled (to half the way) after a success. Returns ((z, J) or None, the
+    fraction reached)."""
+    frac, step = 0.0, 0.25
+    while frac < 1.0:
+        nxt = min(1.0, frac + step)
+        found = at(nxt, z, J)
+        if found is None:
+            step /= 2
+            if step < 1.0 / 64:
+                return None, frac
+            continue
+        (z, J), frac, step = found, nxt, min(2 * step, 0.5)
+    return (z, J), frac
 
 
 def _validated(model: Model, tr: Trim) -> Trim:
