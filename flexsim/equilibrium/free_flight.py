@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import sys
 import time
+import warnings
 from dataclasses import dataclass, field, replace
 
 import numpy as np
@@ -129,6 +130,7 @@ class TrimSolver:
         self._resid = DenseFunction(ca.Function("resid", [z, par], [dyn, kin]))  # numpy in, numpy out
         if self._chain_rule:  # numpy in and out (a CasADi matrix's conversion cost more than its evaluation)
             self._xd = DenseFunction(self._xd)
+            self._moving = np.concatenate([g["R"], g["Theta"]]).astype(int)  # xd's only rows that are not zero
             self._kin = DenseFunction(ca.Function("trim_kin", [z, par], [ca.jacobian(kin, z)]))
         self._mass = float(np.array(model.functions.kinetic()(np.zeros(model.n_x))[1])[0, 0])
         self._jac = None
@@ -296,7 +298,9 @@ class TrimSolver:
     def _chord(self, z0, lb, ub, par, sc, kin_scale, tol, max_iter, J0, rows=None, project=False):
         """The chord iterations of _newton; ``rows`` (a mask of the equations, dynamic then kinematic) keeps a
         subset (the rigid start: no elastic rows), ``project`` clips the iterate into the bounds instead of
-        giving up there."""
+        giving up there. Models with exact beams (_chain_rule) take ``_exact_chord``'s rule for the jacobian."""
+        if self._chain_rule:
+            return self._exact_chord(z0, lb, ub, par, sc, kin_scale, tol, max_iter, J0, rows, project)
         jacobian = self._jacobian()
         free = lb < ub
         z = z0.copy()
@@ -331,17 +335,71 @@ class TrimSolver:
             return (z, J) if np.abs((np.concatenate([dyn, kin]) * w)[keep]).max() <= tol else None
         return (z, J) if self._residual(z, par, sc, kin_scale) <= tol else None
 
+    CONTRACTION = 0.5  # a chord step that leaves more than this fraction of the residual: a new jacobian
+    POLISH, POLISH_STEPS = 1e-3, 8  # below the tolerance, chord steps on to POLISH x tol (at most POLISH_STEPS)
+
+    def _exact_chord(self, z0, lb, ub, par, sc, kin_scale, tol, max_iter, J0, rows, project):
+        """_chord for models with exact beams, whose jacobian (the cut form's blocks, _chain_jacobian) costs as
+        much as twenty chord steps: the chord matrix (J0, or the jacobian at the start) is factored once and kept
+        while each step cuts the scaled residual by CONTRACTION at least (the chord method converges linearly, at
+        a rate set by the chord matrix's distance from the jacobian: Kelley 2003, Solving Nonlinear Equations with
+        Newton's Method, sec. 1.9), a new jacobian where a step does not. Past the tolerance the steps go on to
+        POLISH x tol while they still contract (the rounding floor stops them; the trims of the Newton steps
+        this replaces ended 1e-12 - 1e-11, so their linear models are kept to that). The jacobian returned is
+        the one at the solution (evaluated there if the last was not): the linearization's at that point
+        (model.functions' blocks keep their last evaluation: linearize reads it) and the next trim's chord
+        matrix."""
+        jacobian = self._jacobian()
+        free = lb < ub
+        z = z0.copy()
+        w = np.concatenate([1.0 / sc, 1.0 / kin_scale])
+        keep = (w > 0) if rows is None else (rows & (w > 0))  # a dropped condition (weight 0) is no equation
+        J, step, at_z, last, best = J0, None, False, np.inf, None
+        for it in range(max_iter + self.POLISH_STEPS + 1):
+            if J is None:
+                dyn, kin, J = jacobian(z, par)
+                step, at_z = None, True
+            else:
+                dyn, kin = (a.ravel() for a in self._resid(z, par))
+            g = (np.concatenate([np.ravel(dyn), np.ravel(kin)]) * w)[keep]
+            size = np.abs(g).max()
+            if size <= tol and (best is None or size < best[1]):
+                best = (z.copy(), size, at_z)
+            if best is not None and (size <= self.POLISH * tol or not size <= self.CONTRACTION * last
+                                     or it == max_iter + self.POLISH_STEPS):
+                z, size, at_z = best
+                if not at_z:  # the jacobian at the solution
+                    J = jacobian(z, par)[2]
+                return z, J
+            if it >= max_iter or not np.isfinite(size):
+                break
+            if size > self.CONTRACTION * last and not at_z:  # the chord matrix no longer serves: a new one here
+                dyn, kin, J = jacobian(z, par)
+                step, at_z = None, True
+            if step is None:
+                step = _LeastSquares((J * w[:, None])[np.ix_(keep, free)])
+            last = size
+            z[free] += step(-g)
+            at_z = False
+            if project:
+                z = np.clip(z, lb, ub)
+            if np.any(z < lb - 1e-12) or np.any(z > ub + 1e-12) or not np.all(np.isfinite(z)):
+                return None
+        return None
+
     def _chain_jacobian(self, z, par):
         """(dyn, kin, d[dyn; kin]/dz) from the model's jacobians (E, J, Bu at xdot = xd(x)): d dyn/dx =
         (E dxd/dx - J)[rows], d dyn/du = -Bu[rows] (models with exact beams)."""
         lay, nu = self.model.layout, len(self.model.controls)
         x, u = z[: lay.n], z[lay.n : lay.n + nu]
-        xd, dxd = self._xd(x)
-        E, J, Bu = self.model.functions.dense("lin_states")(xd.ravel(), x, u, np.zeros(self.model.n_wind),
-                                                          par[0:self.n_p])
+        dxd = self._xd(x)[1]
+        # at xdot = equilibrium_rates(x) (= xd(x)), the linearization's point: its blocks' last evaluation serves it
+        E, J, Bu = self.model.functions.dense("lin_states")(equilibrium_rates(self.model, x), x, u,
+                                                          np.zeros(self.model.n_wind), par[0:self.n_p])
         dyn, kin = (a.ravel() for a in self._resid(z, par))
         jac = np.zeros((self.n_dyn + self.kin_n, self.n_z))
-        jac[: self.n_dyn, : lay.n] = (E @ dxd - J)[self.rows]
+        moving = self._moving  # the rows of dxd/dx that are not zero (R, Theta: only they move in a steady state)
+        jac[: self.n_dyn, : lay.n] = (E[:, moving] @ dxd[moving] - J)[self.rows]
         jac[: self.n_dyn, lay.n : lay.n + nu] = -Bu[self.rows]
         jac[self.n_dyn :] = self._kin(z, par)[0]
         return dyn, kin, jac
@@ -638,6 +696,40 @@ class TrimSolver:
         found, frac = _continued(at, base.z, base.jacobian)
         self.reached_speed = speed(frac) if frac > 0.0 else base.speed
         return found
+
+
+class _LeastSquares:
+    """``_LeastSquares(A)(b)``: the x of least |A x - b| (the solution where A is square), A factored once for
+    every right-hand side (_exact_chord's steps on one chord matrix): LU where square, else QR with column
+    pivoting (Golub & Van Loan 2013, sec. 5.4.2: the rank-revealing factorization LAPACK's gelsy starts from);
+    where A is singular or of numerically deficient rank (a pivot below n eps of the largest), gelsy on each
+    right-hand side."""
+
+    def __init__(self, A: np.ndarray):
+        m, n = A.shape
+        self.A, self._lu, self._qr = A, None, None
+        if m == n and n:
+            with warnings.catch_warnings():  # an exactly singular A warns: the gelsy steps below take it
+                warnings.simplefilter("ignore", sla.LinAlgWarning)
+                lu, piv = sla.lu_factor(A, check_finite=False)
+            d = np.abs(np.diagonal(lu))
+            if d.min() > n * np.finfo(float).eps * d.max():
+                self._lu = (lu, piv)
+        elif m > n and n:
+            Q, R, P = sla.qr(A, mode="economic", pivoting=True, check_finite=False)
+            d = np.abs(np.diagonal(R))
+            if d[-1] > n * np.finfo(float).eps * d[0]:
+                self._qr = (Q, R, P)
+
+    def __call__(self, b: np.ndarray) -> np.ndarray:
+        if self._lu is not None:
+            return sla.lu_solve(self._lu, b, check_finite=False)
+        if self._qr is not None:
+            Q, R, P = self._qr
+            x = np.empty(R.shape[1])
+            x[P] = sla.solve_triangular(R, Q.T @ b, check_finite=False)
+            return x
+        return sla.lstsq(self.A, b, lapack_driver="gelsy")[0]
 
 
 def _continued(at, z, J):

@@ -150,6 +150,7 @@ class BlockJacobian:
     def __init__(self, f: ca.Function, sizes: tuple[int, int, int, int]):
         self.f, self.sizes = f, tuple(int(n) for n in sizes)
         self._buf, self._trig = f.buffer()
+        self._held = None  # the products of the last evaluation (__call__)
         self._in = [np.zeros(f.nnz_in(i)) for i in range(f.n_in())]
         for i, a in enumerate(self._in):
             self._buf.set_arg(i, memoryview(a))
@@ -200,33 +201,51 @@ class BlockJacobian:
 
     def __call__(self, *args, winds: bool = True):
         """(E, J, Bu, Bw); ``winds`` False: (E, J, Bu), the winds' columns never formed (each column of the
-        products is its own sum, so the others are the same numbers)."""
-        for dst, a in zip(self._in, args):
-            dst[:] = np.asarray(a, dtype=float).ravel()
-        self._trig()
-        Bv, Bz, Dv, Dz = (self._matrix(i) for i in range(4))
+        products is its own sum, so the others are the same numbers). The last evaluation is kept: a call at the
+        same inputs (bit for bit: a trim's last jacobian and the linearization there) gives its numbers again
+        without evaluating the blocks, forming only the columns not formed yet."""
+        new = [np.asarray(a, dtype=float).ravel() for a in args]
+        if self._held is None or not all(np.array_equal(d, a) for d, a in zip(self._in, new)):
+            for dst, a in zip(self._in, new):
+                dst[:] = a
+            self._trig()
+            self._held = {}  # this evaluation's products: "states" (xdot, x, u columns), "winds", "WT"
         n_xd, n_x, n_u, n_w = self.sizes
         a, b, c = n_xd, n_xd + n_x, n_xd + n_x + n_u
+        held = self._held
+        if "states" not in held:
+            held["states"] = self._columns(0, c)
+        R = held["states"]
         if not winds:
-            Bv, Dv = Bv[:, :c], Dv[:, :c]
-        R = Bv.toarray()
-        rows, cols = self._rows, self._cols if winds else self._cols[self._cols < c]
-        if rows.size and cols.size:
+            return R[:, :a].copy(), -R[:, a:b], -R[:, b:c]
+        if "winds" not in held:
+            held["winds"] = self._columns(c, c + n_w)
+        return R[:, :a].copy(), -R[:, a:b], -R[:, b:c], -held["winds"]
+
+    def _columns(self, lo: int, hi: int) -> np.ndarray:
+        """dr/dv's columns lo:hi from the blocks of the last evaluation."""
+        Bv, Bz, Dv = (self._matrix(i) for i in range(3))
+        R = Bv[:, lo:hi].toarray()
+        rows, cols = self._rows, self._cols[(self._cols >= lo) & (self._cols < hi)]
+        if not (rows.size and cols.size):
+            return R
+        if "buffer" not in self._held:
             d = self._data[3]
             self._buffer[:] = d if self._perm is None else d[self._perm]
-            if self._forward:  # X = dz/dv on the columns the cuts read: X = d_v + d_z X, level by level
-                X = Dv[:, cols].toarray(order="C")  # C order: each level's rows a view
-                for lo, hi, m in self._steps:
-                    X[lo:hi] += m @ X
-                R[:, cols] += Bz @ X
-            else:  # adjoint: W = dr/dz on the rows that read cuts, W^T = B_z^T + d_z^T W^T
+            self._held["buffer"] = True
+        if self._forward:  # X = dz/dv on the columns the cuts read: X = d_v + d_z X, level by level
+            X = Dv[:, cols].toarray(order="C")  # C order: each level's rows a view
+            for l0, l1, m in self._steps:
+                X[l0:l1] += m @ X
+            R[:, cols - lo] += Bz @ X
+        else:  # adjoint: W = dr/dz on the rows that read cuts, W^T = B_z^T + d_z^T W^T (the same for all columns)
+            if "WT" not in self._held:
                 WT = Bz.tocsr()[rows].T.toarray(order="C")
-                for lo, hi, m in self._steps:
-                    WT[lo:hi] += m @ WT
-                R[rows] += (Dv.T.tocsr() @ WT).T
-        if not winds:
-            return R[:, :a], -R[:, a:b], -R[:, b:c]
-        return R[:, :a], -R[:, a:b], -R[:, b:c], -R[:, c:c + n_w]
+                for l0, l1, m in self._steps:
+                    WT[l0:l1] += m @ WT
+                self._held["WT"] = WT
+            R[rows] += (Dv[:, lo:hi].T.tocsr() @ self._held["WT"]).T
+        return R
 
 
 def _nonempty_columns(m: sp.csc_matrix) -> np.ndarray:
