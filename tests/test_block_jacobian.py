@@ -6,12 +6,14 @@ rates, gusts, controls), for the clamped HALE wing (10 elements, 16 strips, tip 
 (tests/data/exact_split_cantilever.toml: the child's root on the parent's exact section, its root resultant a load
 of the parent's recursion) and on a modal parent. (The block function's linear growth with the elements:
 tests/test_exact_growth.py.) Without the winds' columns (lin_states) the other three are the same numbers, bit for
-bit."""
+bit; an evaluator keeps its last evaluation (a linearization at a trim's point), and a call at other inputs gives
+what a new evaluator gives there."""
 
 import numpy as np
 import pytest
 
 import flexsim
+from flexsim.model.block_jacobian import BlockJacobian
 
 
 def _state(m, seed=0):
@@ -39,8 +41,13 @@ def _assert_equal(m, args):
             scale = np.abs(a).max()
             assert scale > 0, name
             assert np.abs(a - b).max() <= 1e-9 * scale, (name, np.abs(a - b).max() / scale)
-    states = m.functions.lin_from_blocks()(*args, winds=False)  # without the winds' columns: the same numbers
+    # without the winds' columns (a new evaluator: the one above keeps its last evaluation), the same numbers; then
+    # at the same inputs the kept evaluation gives the winds' columns alone, the same numbers again
+    fresh = BlockJacobian(m.functions.lin_blocks(), m.functions.lin_from_blocks().sizes)
+    states = fresh(*args, winds=False)
     assert len(states) == 3 and all(np.array_equal(a, b) for a, b in zip(states, got[:3]))
+    again = fresh(*args)
+    assert all(np.array_equal(a, b) for a, b in zip(again, got))
 
 
 @pytest.fixture(scope="module")
@@ -51,6 +58,22 @@ def wing10(hale_wing_10):
 
 def test_clamped_wing(wing10):
     _assert_equal(wing10, _state(wing10))
+
+
+def test_a_kept_evaluation_serves_only_the_same_inputs(wing10):
+    """The evaluator's kept evaluation (BlockJacobian.__call__): at other inputs (one elastic coordinate moved by
+    1e-6) the numbers a new evaluator gives there, bit for bit; back at the first inputs the first numbers."""
+    f = wing10.functions.lin_from_blocks()
+    a = _state(wing10, seed=3)
+    first = [b.copy() for b in f(*a)]
+    moved = list(a)
+    moved[1] = a[1].copy()
+    moved[1][wing10.layout.groups["q"][0]] += 1e-6
+    there = f(*moved)
+    fresh = BlockJacobian(wing10.functions.lin_blocks(), f.sizes)(*moved)
+    assert all(np.array_equal(x, y) for x, y in zip(there, fresh))
+    assert not all(np.array_equal(x, y) for x, y in zip(there, first))
+    assert all(np.array_equal(x, y) for x, y in zip(f(*a), first))
 
 
 def test_free_aircraft(root):

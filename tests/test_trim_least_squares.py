@@ -116,3 +116,23 @@ def test_a_condition_without_a_trim_is_still_a_failure_that_says_what_was_tried(
     for attempt in ("with the Gauss-Newton Hessian", "with the limited-memory Hessian",
                     "continuation in speed from the trim at 33 m/s", "from the trim at 44 m/s"):
         assert attempt in tried.status, tried.status
+
+
+def test_the_chord_steps_factored_once_are_the_least_squares_steps():
+    """free_flight._LeastSquares (the exact-beam trims' chord steps, one factorization for every step): on a random
+    overdetermined system of full rank, a square one and a rank-deficient one, the x scipy's lstsq (gelsy) gives,
+    to 1e-12 of its size (the same problem: only the rounding differs)."""
+    from scipy.linalg import lstsq
+
+    from flexsim.equilibrium.free_flight import _LeastSquares
+
+    rng = np.random.default_rng(7)
+    tall, square = rng.standard_normal((40, 37)), rng.standard_normal((30, 30))
+    deficient = tall.copy()
+    deficient[:, 5] = deficient[:, 3] + deficient[:, 4]  # rank 36
+    for A in (tall, square, deficient):
+        step = _LeastSquares(A)
+        for _ in range(2):
+            b = rng.standard_normal(A.shape[0])
+            ref = lstsq(A, b, lapack_driver="gelsy")[0]
+            assert np.abs(step(b) - ref).max() <= 1e-12 * np.abs(ref).max()

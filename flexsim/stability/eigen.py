@@ -81,8 +81,11 @@ def eigen(lin: LinearModel, A: np.ndarray | None = None) -> Eigen:
 
 
 def _projected(T, M: np.ndarray) -> np.ndarray:
-    """T^T M T (T sparse)."""
-    return (T.T @ (T.T @ M).T).T
+    """T^T M T (T sparse): T^T in CSR both times, so that no product reads a transposed (strided) array; each entry
+    is the same sum in the same order as (T^T (T^T M)^T)^T's, so the same numbers in half the time (728 states:
+    3.7 against 8.4 ms)."""
+    Tt = T.T.tocsr()
+    return (Tt @ np.ascontiguousarray((Tt @ M).T)).T
 
 
 def _decoupled(M: np.ndarray, ns: int) -> bool:
