@@ -342,8 +342,8 @@ class TrimSolver:
         """_chord for models with exact beams, whose jacobian (the cut form's blocks, _chain_jacobian) costs as
         much as twenty chord steps: the chord matrix (J0, or the jacobian at the start) is factored once and kept
         while each step cuts the scaled residual by CONTRACTION at least (the chord method converges linearly, at
-        a rate set by the chord matrix's distance from the jacobian: Kelley 2003, Solving Nonlinear Equations with
-        Newton's Method, sec. 1.9), a new jacobian where a step does not. Past the tolerance the steps go on to
+        a rate set by the chord matrix's distance from the jacobian: Kelley 1995, Iterative Methods for Linear and
+        Nonlinear Equations, ch. 5), a new jacobian where a step does not. Past the tolerance the steps go on to
         POLISH x tol while they still contract (the rounding floor stops them; the trims of the Newton steps
         this replaces ended 1e-12 - 1e-11, so their linear models are kept to that). The jacobian returned is
         the one at the solution (evaluated there if the last was not): the linearization's at that point
