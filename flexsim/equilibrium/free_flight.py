@@ -44,6 +44,7 @@ class Trim:
     jacobian: np.ndarray | None = field(default=None, repr=False)  # d[dyn; kin]/dz near z (continuation's chord)
     invalid: str = ""  # the residual converged to a state outside the model's range (model/validity.py): why
     cause: EquilibriumCause | None = None  # why it did not converge, in physical terms (where known)
+    continuation_stopped: bool = False  # x, u are where a continuation in load stopped, not a solver's iterate
 
     @property
     def speed(self) -> float:
@@ -421,7 +422,7 @@ class TrimSolver:
                 needs = limit_needs(model, relaxed.u, limits, self.thrust_limits and cond.maneuver != "glide")
                 if needs:
                     return EquilibriumCause("limit", limits=needs, way_out=limit_way_out(model, needs))
-        if failed.status.startswith("no convergence of the continuation"):
+        if failed.continuation_stopped:
             return None  # its state is where the continuation stopped, not a converged-to iterate
         _, _, par = self.bounds(cond)
         z = np.concatenate([failed.x, failed.u, [failed.unknowns["turn_rate_rad_s"]]])
@@ -490,7 +491,7 @@ class TrimSolver:
                             "no convergence of the continuation in load (Newton) beyond load fraction "
                             f"{self.reached:.3g}", x, u, np.zeros(model.n_wind),
                             p_model, self._unknowns(z0, par), _deflections(model, x, u, p_model), 0,
-                            time.perf_counter() - t0, None)
+                            time.perf_counter() - t0, None, continuation_stopped=True)
         if found is not None:
             z, J = found
             x, u = z[: lay.n], z[lay.n : lay.n + len(model.controls)]
@@ -498,13 +499,13 @@ class TrimSolver:
             return Trim(self.kind, cond, True, res, how, x, u, np.zeros(model.n_wind),
                         p_model, self._unknowns(z, par), _deflections(model, x, u, p_model), 0,
                         time.perf_counter() - t0, z.copy(), J)
-        z, res, status, iterations = self._ipopt(lsq, False, z0, lb, ub, par, sc, kin_scale, tol, dropped)
+        z, res, status, iterations, solved = self._ipopt(lsq, False, z0, lb, ub, par, sc, kin_scale, tol, dropped)
         ok = res <= tol and bool(np.all(np.isfinite(z)))  # the residual decides, not IPOPT's status
         J = None
         if not ok:  # never "Solve_Succeeded" alone beside a residual that does not hold
             form = "least-squares form" if lsq else "equations"
             status = f"IPOPT ({form}) returned {status} with the equations unbalanced"
-        if not ok and lsq and self._may_fall_back(cond, status, relaxed):  # the fallbacks, the same acceptance test
+        if not ok and lsq and self._may_fall_back(cond, solved, relaxed):  # the fallbacks, the same acceptance test
             z, res, status, more, J = self._fallback(cond, start, tol, relaxed, continuation, z0, lb, ub, par, sc,
                                                      kin_scale, dropped, z, res, status)
             iterations += more
@@ -521,7 +522,7 @@ class TrimSolver:
 
     def _ipopt(self, lsq, limited_memory, z0, lb, ub, par, sc, kin_scale, tol, dropped):
         """IPOPT from ``z0`` (its warm restarts and Gauss-Newton polish): (z, scaled residual, IPOPT's status,
-        iterations)."""
+        iterations, whether IPOPT's last solve reported a solved problem: its status one of CONVERGED)."""
         solver = self._solver(lsq, limited_memory)
         n_g = self.n_dyn + self.kin_n
         g_lim = np.zeros(n_g)
@@ -552,6 +553,7 @@ class TrimSolver:
                     break
             z0 = z_all
         lb, ub = lb[: self.n_z], ub[: self.n_z]
+        solved = stats.get("return_status") in self.CONVERGED  # IPOPT's own verdict, before any polish
         if polished:
             stats = dict(stats, return_status=str(stats.get("return_status", "")) + " + Gauss-Newton polish")
         elif res > tol and np.all(np.isfinite(z)):
@@ -562,19 +564,18 @@ class TrimSolver:
                 zp = found[0]
                 z, res = zp, self._residual(zp, par, sc, kin_scale)
                 stats = dict(stats, return_status=str(stats.get("return_status", "")) + " + Gauss-Newton polish")
-        return z, res, str(stats.get("return_status", "")), iterations
+        return z, res, str(stats.get("return_status", "")), iterations, solved
 
     SPEED_FACTORS = (1.5, 2.0)  # the speeds (x the condition's) whose trims a continuation in speed starts from
     CONVERGED = ("Solve_Succeeded", "Solved_To_Acceptable_Level")  # IPOPT's statuses of a solved problem
 
-    def _may_fall_back(self, cond: FlightCondition, status: str, relaxed: bool) -> bool:
+    def _may_fall_back(self, cond: FlightCondition, ipopt_solved: bool, relaxed: bool) -> bool:
         """Whether a failed least-squares trim tries the fallbacks (_fallback): only where IPOPT itself failed (a
         solved least-squares problem with the equations unbalanced is a local minimum of |e|: no trim there, as at
         a control's limit), where a trim can exist (level, turning or pulling-up flight needs thrust: diagnose's
         missing freedom), and not for the diagnosis's solve with the limits relaxed (as before the fallbacks)."""
         thrust = "throttle" in self.model.controls and sum(e.max_thrust for e in self.model.spec.engines) > 0
-        solved = any(f"returned {s}" in status for s in self.CONVERGED)
-        return not relaxed and not solved and (thrust or cond.maneuver == "glide")
+        return not relaxed and not ipopt_solved and (thrust or cond.maneuver == "glide")
 
     def _fallback(self, cond, start, tol, relaxed, continuation, z0, lb, ub, par, sc, kin_scale, dropped,
                   z, res, status):
@@ -589,7 +590,7 @@ class TrimSolver:
         saying what was tried."""
         gn = f"with the Gauss-Newton Hessian {status.removeprefix('IPOPT (least-squares form) ')} (residual {res:.2g})"
         best = (z, res, "the Gauss-Newton Hessian's")
-        z2, res2, status2, iterations = self._ipopt(True, True, z0, lb, ub, par, sc, kin_scale, tol, dropped)
+        z2, res2, status2, iterations, _ = self._ipopt(True, True, z0, lb, ub, par, sc, kin_scale, tol, dropped)
         if res2 <= tol and np.all(np.isfinite(z2)):
             return z2, res2, f"{status2} (limited-memory Hessian; {gn})", iterations, None
         tried = [gn, f"with the limited-memory Hessian returned {status2} (residual {res2:.2g})"]
