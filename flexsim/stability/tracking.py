@@ -72,17 +72,40 @@ def conjugates(values: np.ndarray) -> np.ndarray:
 
 
 def _canonical(cols: np.ndarray, prev_values: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """Of an optimal assignment and its mirror image (every root of both sets replaced by its conjugate: the cost
-    is unchanged, MAC and distance being the same for conjugated roots and vectors, so the mirror image is optimal
-    too), the one that sends the first row where they differ to the root of larger Im (then Re): where they differ
-    (real roots coalescing into a pair, a pair splitting onto two), which one linear_sum_assignment returns
-    depends on the rounding of the costs alone (exactly tied totals); this choice does not."""
-    mirrored = conjugates(values)[cols[conjugates(prev_values)]]
-    differ = np.flatnonzero(mirrored != cols)
-    if differ.size == 0:
+    """Of the optimal assignments that mirror images give (conjugating the roots of a group of rows and of their
+    targets, both closed under conjugation: the cost is unchanged, MAC and distance being the same for conjugated
+    roots and vectors), the one that sends each group's first row where they differ to the root of larger Im (then
+    Re). Where they differ (real roots coalescing into a pair, a pair splitting onto two), which one
+    linear_sum_assignment returns depends on the rounding of the costs alone (exactly tied totals); this choice
+    does not, and is made for each group apart (rows linked by conjugation, of their roots or of their targets):
+    two pairs splitting at one step are two independent ties, not one."""
+    cp, cv = conjugates(prev_values), conjugates(values)
+    mirrored = cv[cols[cp]]
+    if np.array_equal(mirrored, cols):
         return cols
-    a, b = values[cols[differ[0]]], values[mirrored[differ[0]]]
-    return cols if (a.imag, a.real) >= (b.imag, b.real) else mirrored
+    parent = list(range(cols.size))
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    row_of = {int(t): i for i, t in enumerate(cols)}
+    for i in range(cols.size):
+        for k in (int(cp[i]), row_of.get(int(cv[cols[i]]))):
+            if k is not None and root(k) != root(i):
+                parent[root(k)] = root(i)
+    groups = np.array([root(i) for i in range(cols.size)])
+    out = cols.copy()
+    for g in np.unique(groups):
+        rows = np.flatnonzero(groups == g)
+        differ = rows[mirrored[rows] != cols[rows]]
+        if differ.size:
+            a, b = values[cols[differ[0]]], values[mirrored[differ[0]]]
+            if (b.imag, b.real) > (a.imag, a.real):
+                out[rows] = mirrored[rows]
+    return out
 
 
 def follow(ref_value: complex, ref_vector: np.ndarray, values, vectors, W=None, candidates=None,
