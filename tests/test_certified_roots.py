@@ -145,8 +145,12 @@ def test_real_view_products_are_the_complex_ones_bit_for_bit():
     X = rng.standard_normal((m, n, n)) + 1j * rng.standard_normal((m, n, n))
     Y = np.linalg.inv(X)
     aX = np.abs(X).sum(axis=2)
-    B = certified_roots._discs(A, X, Y, np.zeros(m), np.abs(Y), aX)[0]
+    bases = certified_roots.Bases(X, Y, np.zeros(m), np.zeros(m, int), np.ones((m, n)), np.ones(m, bool), np.abs(Y),
+                                  aX)
+    B = certified_roots._discs(A, bases, np.arange(m))[0]
     assert np.array_equal(B, Y @ (A @ X.real + 1j * (A @ X.imag)))
+    order = np.array([3, 0, 4])  # problems taken from their bases in place, in any order: the stacked products
+    assert np.array_equal(certified_roots._discs(A[order], bases, order)[0], B[order])
     W = sp.random(n, n, density=0.2, random_state=4, format="csr")
     W = (W + W.T + sp.identity(n)).tocsr()
     V = rng.standard_normal((n, 3 * n)) + 1j * rng.standard_normal((n, 3 * n))

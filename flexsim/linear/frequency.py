@@ -93,15 +93,23 @@ class FrequencyDomainModel:
         omega = np.asarray(omega, float)
         scale = np.where(omega > 0, 1.0 / np.where(omega > 0, omega, 1.0), 0.0)
         E, J = self.E[None], self.J0[None]
+        owned = False  # E and J are stacks of this call's own (summed in place), not the model's arrays
         for c in self.couplings:
             t = c.transfer.values(omega)
-            if c.transfer.diagonal:
-                GH_re = np.matmul(c.G[None] * t.real[:, None, :], c.H)
-                GH_im = np.matmul(c.G[None] * (t.imag * scale[:, None])[:, None, :], c.H)
+            if c.transfer.diagonal:  # G diag(Re t) H and G diag(Im t / omega) H as one stack of products
+                GT = np.empty((2, omega.size) + c.G.shape)
+                np.multiply(c.G[None], t.real[:, None, :], out=GT[0])
+                np.multiply(c.G[None], (t.imag * scale[:, None])[:, None, :], out=GT[1])
+                GH = np.matmul(GT, c.H)
+                GH_re, GH_im = GH[0], GH[1]
             else:
                 GH_re = np.matmul(c.G[None], np.matmul(t.real, c.H))
                 GH_im = np.matmul(c.G[None], np.matmul(t.imag * scale[:, None, None], c.H))
-            E, J = E - GH_im, J + GH_re
+            if owned:
+                E -= GH_im
+                J += GH_re
+            else:
+                E, J, owned = np.subtract(E, GH_im, out=GH_im), np.add(J, GH_re, out=GH_re), True
         return E, J
 
     def pair(self, omega: float) -> tuple[np.ndarray, np.ndarray]:

@@ -29,6 +29,8 @@ returned real, as LAPACK returns it. Otherwise the caller solves the full eigenp
 
 from __future__ import annotations
 
+import cmath
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -112,28 +114,34 @@ class Followed:
     wmax: np.ndarray
 
 
-def _discs(A: np.ndarray, X: np.ndarray, Y: np.ndarray, g: np.ndarray, aY: np.ndarray, aX: np.ndarray
-           ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """B = Y A X (m, n, n), the centres (m, n) and radii (m, n) of Gershgorin discs that hold the eigenvalues of
-    each A, and the part of the radii that bounds the rounding errors (m, n) (module docstring); aY = |Y|, aX the
-    row sums of |X|."""
-    n = A.shape[1]
-    B = Y @ (A @ X.view(float)).view(complex)  # A X as one real product on X's real view (= A X.real + i A X.imag)
+def _discs(A: np.ndarray, bases: Bases, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                                                                  np.ndarray]:
+    """B = Y A X (m, n, n) for each A (m, n, n) and the basis of its problem idx (m,), the centres (m, n) and radii
+    (m, n) of Gershgorin discs that hold the eigenvalues of each A, the part of the radii that bounds the rounding
+    errors (m, n) (module docstring) and ||B||_inf (m,). One problem at a time, on the bases where they are (a
+    stack of them taken out first would be copied: the same products, about half the time at n = 80)."""
+    m, n, _ = A.shape
+    B = np.empty((m, n, n), complex)
+    chain = np.empty((m, n))
+    for i, b in enumerate(idx):  # A X as one real product on X's real view (= A X.real + i A X.imag)
+        np.matmul(bases.Y[b], (A[i] @ bases.X[b].view(float)).view(complex), out=B[i])
+        chain[i] = np.einsum("ik,k->i", bases.aY[b], np.einsum("ik,k->i", np.abs(A[i]), bases.aX[b]))
     absB = np.abs(B)
     c = np.diagonal(B, axis1=1, axis2=2).copy()
     rows = absB.sum(axis=2)
-    chain = np.einsum("mik,mk->mi", aY, np.einsum("mik,mk->mi", np.abs(A), aX))
-    slack = 2 * 4 * (n + 2) * U * chain + (g / (1 - g) * rows.max(axis=1))[:, None]
-    return B, c, rows - np.abs(c) + slack, slack
+    norm = rows.max(axis=1)
+    g = bases.g[idx]
+    slack = 2 * 4 * (n + 2) * U * chain + (g / (1 - g) * norm)[:, None]
+    return B, c, rows - np.abs(c) + slack, slack, norm
 
 
-def _refined(B: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _refined(B: np.ndarray, slack: np.ndarray, normB: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Gershgorin discs of T^-1 B T, T = I + Z with Z_kl = B_kl / (B_ll - B_kk) (k != l; 0 where |Z_kl| > Z_ENTRY and in a row whose
     sum still reaches 1/2: pairs too close to separate at first order): B's eigenvectors to first
     order (Wilkinson, The Algebraic Eigenvalue Problem, 1965, ch. 2 sec. 2.6 ff.), so that the off-diagonal part
     is of second order; where ||Z||_inf < 1/2 (then ||T||_inf ||T^-1||_inf <= 3, which bounds how B's rounding
     allowance and the solve's own rounding, 16 n u ||T||_inf ||T^-1||_inf ||B||_inf, carry over): (centres,
-    radii, usable) for each B."""
+    radii, usable) for each B; normB (m,) = ||B||_inf (``_discs``)."""
     m, n, _ = B.shape
     c = np.diagonal(B, axis1=1, axis2=2)
     diag = np.arange(n)
@@ -146,10 +154,12 @@ def _refined(B: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
         # pairs too close for first order (|Z_kl| > Z_ENTRY, or not finite) are not separated, and a row whose
         # entries still sum to 1/2 or more keeps its first-order disc (any T = I + Z is a similarity)
         drop = ~(aZ <= Z_ENTRY)  # NaN and inf too
-        Z[drop], aZ[drop] = 0.0, 0.0
-        rows = aZ.sum(axis=2) < 0.5
-        Z[~rows], aZ[~rows] = 0.0, 0.0
-        zn = aZ.sum(axis=2).max(axis=1)
+        np.copyto(Z, 0.0, where=drop)
+        np.copyto(aZ, 0.0, where=drop)
+        sums = aZ.sum(axis=2)
+        rows = sums < 0.5
+        np.copyto(Z, 0.0, where=~rows[:, :, None])
+        zn = np.where(rows, sums, 0.0).max(axis=1)  # the row sums once the rows kept first order are zeroed
     usable = np.isfinite(zn) & (zn < 0.5) & rows.any(axis=1)
     c2, R2 = np.zeros((m, n), complex), np.full((m, n), np.inf)
     if usable.any():
@@ -159,10 +169,9 @@ def _refined(B: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray, 
         except np.linalg.LinAlgError:
             return c2, R2, np.zeros(m, bool)
         d2 = np.diagonal(B2, axis1=1, axis2=2)
-        normB = np.abs(B[usable]).sum(axis=2).max(axis=1)
         c2[usable] = d2
         R2[usable] = (np.abs(B2).sum(axis=2) - np.abs(d2) + 3 * slack[usable].max(axis=1, keepdims=True)
-                      + (48 * n * U * normB)[:, None])
+                      + (48 * n * U * normB[usable])[:, None])
     return c2, R2, usable
 
 
@@ -209,37 +218,39 @@ def _rayleigh(A: np.ndarray, x: np.ndarray, sigma: np.ndarray, D: np.ndarray) ->
     done = np.zeros(m, bool)
     diag = np.arange(n)
     work = np.empty((n, n), complex, order="F")  # one matrix for every factorization (LAPACK's order: no copies)
-    for i in range(m):
-        a, xi, shift = Ab[i], x[i], lam[i]
-        met, factored, res_prev, lu = False, 0, np.inf, None
-        for _ in range(RQI_STEPS):
-            if lu is None:
-                if factored >= RQI_ITERATIONS:
-                    break
-                work[...] = a
-                work[diag, diag] -= shift
-                lu, piv, info = _getrf(work, overwrite_a=True)
-                factored += 1
-                if info != 0:  # a shift on a root to working precision: left to the full eigenproblem
-                    break
-            y = _getrs(lu, piv, xi)[0]
-            with np.errstate(all="ignore"):
-                y = y * (1.0 / np.sqrt(np.vdot(y, y).real))
+    vdot, sqrt, finite, cfinite, inf = np.vdot, math.sqrt, math.isfinite, cmath.isfinite, math.inf
+    with np.errstate(all="ignore"):  # (a loop of Python scalars: its per-step overhead is most of its cost)
+        for i in range(m):
+            a, xi, shift, bound = Ab[i], x[i], lam[i], tol[i]
+            met, factored, res_prev, lu = False, 0, inf, None
+            for _ in range(RQI_STEPS):
+                if lu is None:
+                    if factored >= RQI_ITERATIONS:
+                        break
+                    work[...] = a
+                    work[diag, diag] -= shift
+                    lu, piv, info = _getrf(work, overwrite_a=True)
+                    factored += 1
+                    if info != 0:  # a shift on a root to working precision: left to the full eigenproblem
+                        break
+                y = _getrs(lu, piv, xi)[0]
+                norm = sqrt(vdot(y, y).real)  # (math's sqrt and division: the same correctly rounded values)
+                y = y * (1.0 / norm if norm else inf)
                 Ay = a @ y.real + 1j * (a @ y.imag)
-                q = np.vdot(y, Ay)
+                q = vdot(y, Ay)
                 r = Ay - q * y
-                res = np.sqrt(np.vdot(r, r).real)
-            if not (np.isfinite(q) and np.isfinite(res)):
-                break
-            xi, lam[i] = y, q
-            if met:  # one more step after the residual's bound is met
-                done[i] = True
-                break
-            met = res <= tol[i]
-            if not met and res > STEP_RATIO * res_prev:
-                lu, shift = None, q
-            res_prev = res
-        x[i] = xi
+                res = sqrt(vdot(r, r).real)
+                if not (cfinite(q) and finite(res)):
+                    break
+                xi, lam[i] = y, q
+                if met:  # one more step after the residual's bound is met
+                    done[i] = True
+                    break
+                met = res <= bound
+                if not met and res > STEP_RATIO * res_prev:
+                    lu, shift = None, q
+                res_prev = res
+            x[i] = xi
     x = x * D
     return lam, x / np.linalg.norm(x, axis=1, keepdims=True), done
 
@@ -263,11 +274,11 @@ def follow(A: np.ndarray, bases: Bases, idx: np.ndarray, p_ref: np.ndarray, v_re
     m, n, _ = A.shape
     osc = np.zeros(m, bool) if oscillatory is None else np.asarray(oscillatory, bool)
     j = bases.j[idx]
-    B, c, R, slack = _discs(A, bases.X[idx], bases.Y[idx], bases.g[idx], bases.aY[idx], bases.aX[idx])
+    B, c, R, slack, normB = _discs(A, bases, idx)
     iso = _isolated(c, R, j)
     again = np.flatnonzero(~iso)
     if again.size:
-        c2, R2, usable = _refined(B[again], slack[again])
+        c2, R2, usable = _refined(B if again.size == m else B[again], slack[again], normB[again])
         sel = again[usable]
         c[sel], R[sel] = c2[usable], R2[usable]
         iso[sel] = _isolated(c[sel], R[sel], j[sel])

@@ -138,7 +138,8 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
         full = np.ones(active.size, bool)
         if A is not None and bases.known[active].any() and not (it == 1 and bases.stale):
             have = np.flatnonzero(bases.known[active])
-            f = certified_roots.follow(A[have], bases, active[have], p_ref[have], v_ref[:, have], W, osc[have])
+            f = certified_roots.follow(A if have.size == A.shape[0] else A[have], bases, active[have], p_ref[have],
+                                       v_ref[:, have], W, osc[have])
             if it == 1 and have.size >= SHARE_MIN and 2 * f.certified.sum() < have.size:
                 bases.stale = True  # an earlier speed's bases: the model changes too much between speeds
             got = have[f.certified]

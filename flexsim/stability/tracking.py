@@ -140,10 +140,17 @@ def follow_each(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.ndar
 
     ref_values (m,), ref_vectors (n, m); values (m, n_roots), vectors (m, n, n_roots); candidates (m, n_roots)
     booleans (None: all)."""
-    c = costs_each(ref_values, ref_vectors, values, vectors, W, distance_weight)
-    if candidates is not None:
-        c = np.where(candidates, c, np.inf)
-    return np.argmin(c, axis=1)
+    m, n, r = vectors.shape
+    if candidates is None or r == 0 or 4 * candidates.sum(axis=1).max() > 3 * r:
+        c = costs_each(ref_values, ref_vectors, values, vectors, W, distance_weight)
+        return np.argmin(c if candidates is None else np.where(candidates, c, np.inf), axis=1)
+    # the costs of the candidates only (each cost is its own pair's: the same numbers), each problem's candidates
+    # first in their order, so that the first of equal lowest costs is the same root
+    order = np.argsort(~candidates, axis=1, kind="stable")[:, :max(int(candidates.sum(axis=1).max()), 1)]
+    c = costs_each(ref_values, ref_vectors, np.take_along_axis(values, order, 1),
+                   np.take_along_axis(vectors, order[:, None, :], 2), W, distance_weight)
+    c = np.where(np.take_along_axis(candidates, order, 1), c, np.inf)
+    return order[np.arange(m), np.argmin(c, axis=1)]
 
 
 def pair(a_vectors, b_vectors, W=None) -> tuple[dict[int, int], np.ndarray]:
