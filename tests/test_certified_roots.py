@@ -156,3 +156,59 @@ def test_real_view_products_are_the_complex_ones_bit_for_bit():
     V = rng.standard_normal((n, 3 * n)) + 1j * rng.standard_normal((n, 3 * n))
     assert np.array_equal(tracking._weighted(W, V), W @ V)
     assert np.array_equal(tracking._weighted(W, V[:, ::2]), W @ V[:, ::2])  # a strided view: copied first
+
+
+def test_the_trackers_pick_among_candidates_costs_only_the_candidates():
+    """tracking.follow_each with candidates computes the costs of the candidate roots only (each pair's cost is its
+    own: the same numbers) and picks the same root as the lowest of all costs with the others set to inf, the first
+    of equal costs included (two problems' roots duplicated)."""
+    import scipy.sparse as sp
+
+    rng = np.random.default_rng(5)
+    n, m = 24, 6
+    A = rng.standard_normal((m, n, n))
+    w, v = np.linalg.eig(A)
+    v = v / np.linalg.norm(v, axis=1, keepdims=True)
+    w[:2, 5], v[:2, :, 5] = w[:2, 3], v[:2, :, 3]  # a tie: the first (column 3) is the pick
+    W = sp.random(n, n, density=0.2, random_state=6, format="csr")
+    W = (W + W.T + 3 * sp.identity(n)).tocsr()
+    p_ref, v_ref = w[:, 3] * (1 + 1e-4), v[:, :, 3].T.copy()
+    cand = w.imag >= -1e-12
+    assert 4 * cand.sum(axis=1).max() <= 3 * n  # the candidates-only path
+    full = np.where(cand, tracking.costs_each(p_ref, v_ref, w, v, W), np.inf)
+    j = tracking.follow_each(p_ref, v_ref, w, v, W, cand)
+    assert np.array_equal(j, np.argmin(full, axis=1))
+    assert (j[:2] == 3).all()
+    none = np.zeros_like(cand)
+    assert np.array_equal(tracking.follow_each(p_ref, v_ref, w, v, W, none), np.zeros(m, int))  # as argmin of inf
+
+
+def test_pk_pairs_of_several_couplings_summed_in_place():
+    """frequency.pair_each: E_k = E - sum Im(G T H) / omega, J_k = J0 + sum Re(G T H) for two strip couplings,
+    the second summed in place into the first's stacks, against the operator Z_each (1e-14) and, for one
+    coupling, against its two products taken apart (bit for bit); the model's own E and J0 unchanged."""
+    from flexsim.aero.strip_transfer import StripTransfer
+    from flexsim.linear.frequency import FrequencyDomainModel
+    from flexsim.linear.model import AeroCoupling
+
+    rng = np.random.default_rng(7)
+    n, s = 10, 4
+    E, J0 = np.eye(n) + 0.1 * rng.standard_normal((n, n)), rng.standard_normal((n, n))
+    E0, J00 = E.copy(), J0.copy()
+    cs = tuple(AeroCoupling(rng.standard_normal((n, s)), rng.standard_normal((s, n)),
+                            StripTransfer(np.full(s, 30.0), np.full(s, 0.5 + 0.1 * i))) for i in range(2))
+    omega = np.array([0.0, 3.0, 40.0])
+    two = FrequencyDomainModel(E, J0, cs, None)
+    Ek, Jk = two.pair_each(omega)
+    Z = two.Z_each(omega)
+    scale = np.array([0.0, 1 / 3.0, 1 / 40.0])[:, None, None]
+    assert np.allclose(Ek, E - Z.imag * scale, rtol=0, atol=1e-14 * np.abs(Ek).max())
+    assert np.allclose(Jk, J0 + Z.real, rtol=0, atol=1e-14 * np.abs(Jk).max())
+    assert np.array_equal(E, E0) and np.array_equal(J0, J00)
+    c = cs[0]
+    t = c.transfer.values(omega)
+    one = FrequencyDomainModel(E, J0, cs[:1], None).pair_each(omega)
+    assert np.array_equal(one[0], E - np.matmul(c.G[None] * (t.imag * scale[:, :, 0])[:, None, :], c.H))
+    assert np.array_equal(one[1], J0 + np.matmul(c.G[None] * t.real[:, None, :], c.H))
+    single = FrequencyDomainModel(E, J0, cs[:1], None).pair(3.0)  # one frequency: the model's arrays untouched
+    assert np.array_equal(single[0], one[0][1]) and np.array_equal(E, E0)
