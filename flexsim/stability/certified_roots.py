@@ -163,9 +163,11 @@ def _refined(B: np.ndarray, slack: np.ndarray, normB: np.ndarray) -> tuple[np.nd
     usable = np.isfinite(zn) & (zn < 0.5) & rows.any(axis=1)
     c2, R2 = np.zeros((m, n), complex), np.full((m, n), np.inf)
     if usable.any():
-        T = np.eye(n) + Z[usable]
+        every = usable.all()
+        T = Z if every else Z[usable]
+        np.add(T, np.eye(n), out=T)  # T = I + Z (the same sum, in Z's own array)
         try:
-            B2 = np.linalg.solve(T, B[usable] @ T)
+            B2 = np.linalg.solve(T, (B if every else B[usable]) @ T)
         except np.linalg.LinAlgError:
             return c2, R2, np.zeros(m, bool)
         d2 = np.diagonal(B2, axis1=1, axis2=2)
