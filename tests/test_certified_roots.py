@@ -181,6 +181,7 @@ def test_the_trackers_pick_among_candidates_costs_only_the_candidates():
     assert (j[:2] == 3).all()
     none = np.zeros_like(cand)
     assert np.array_equal(tracking.follow_each(p_ref, v_ref, w, v, W, none), np.zeros(m, int))  # as argmin of inf
+    assert tracking.follow_each(p_ref[:0], v_ref[:, :0], w[:0], v[:0], W, cand[:0]).shape == (0,)  # no problems
 
 
 def test_pk_pairs_of_several_couplings_summed_in_place():

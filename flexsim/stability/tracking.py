@@ -141,7 +141,8 @@ def follow_each(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.ndar
     ref_values (m,), ref_vectors (n, m); values (m, n_roots), vectors (m, n, n_roots); candidates (m, n_roots)
     booleans (None: all)."""
     m, n, r = vectors.shape
-    if candidates is None or r == 0 or 4 * candidates.sum(axis=1).max() > 3 * r:
+    candidates = None if candidates is None else np.asarray(candidates, bool)
+    if candidates is None or m == 0 or r == 0 or 4 * candidates.sum(axis=1).max() > 3 * r:
         c = costs_each(ref_values, ref_vectors, values, vectors, W, distance_weight)
         return np.argmin(c if candidates is None else np.where(candidates, c, np.inf), axis=1)
     # the costs of the candidates only (each cost is its own pair's: the same numbers), each problem's candidates
