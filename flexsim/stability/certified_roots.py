@@ -119,7 +119,7 @@ def _discs(A: np.ndarray, bases: Bases, idx: np.ndarray) -> tuple[np.ndarray, np
     """B = Y A X (m, n, n) for each A (m, n, n) and the basis of its problem idx (m,), the centres (m, n) and radii
     (m, n) of Gershgorin discs that hold the eigenvalues of each A, the part of the radii that bounds the rounding
     errors (m, n) (module docstring) and ||B||_inf (m,). One problem at a time, on the bases where they are (a
-    stack of them taken out first would be copied: the same products, about half the time at n = 80)."""
+    stack of them taken out first is a copy of each: the same products, 10-20 % less CPU at n = 80, m = 8-40)."""
     m, n, _ = A.shape
     B = np.empty((m, n, n), complex)
     chain = np.empty((m, n))
