@@ -135,7 +135,8 @@ def _discs(A: np.ndarray, bases: Bases, idx: np.ndarray) -> tuple[np.ndarray, np
     return B, c, rows - np.abs(c) + slack, slack, norm
 
 
-def _refined(B: np.ndarray, slack: np.ndarray, normB: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+def _refined(B: np.ndarray, slack: np.ndarray, normB: np.ndarray
+             ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Gershgorin discs of T^-1 B T, T = I + Z with Z_kl = B_kl / (B_ll - B_kk) (k != l; 0 where |Z_kl| > Z_ENTRY and in a row whose
     sum still reaches 1/2: pairs too close to separate at first order): B's eigenvectors to first
     order (Wilkinson, The Algebraic Eigenvalue Problem, 1965, ch. 2 sec. 2.6 ff.), so that the off-diagonal part
