@@ -62,6 +62,19 @@ def root() -> Path:
 
 
 @pytest.fixture(scope="session")
+def fork_server(tmp_path_factory):
+    """The fork server of this test process (tests/fork_server.py): ``fork_server.run(ARGS, stdout, stderr)``
+    starts ``flexsim ARGS`` as a process forked from one that has imported what a run imports before it locks its
+    output folder, about 1 s of CPU less per run than ``python -m flexsim.cli``; started when a test first asks
+    for it, ended with the session."""
+    from fork_server import ForkServer
+
+    server = ForkServer(tmp_path_factory.mktemp("forks"))
+    yield server
+    server.close()
+
+
+@pytest.fixture(scope="session")
 def trainer_jones_trim(root):
     """(spec, model, trim): the trainer with Jones's unsteady strips trimmed level at 60 m/s (flexible), read (not
     changed) by test_simulate, test_export and test_export_controls, which share an xdist group (SHARED_GROUPS)

@@ -2,7 +2,8 @@
 SIGINTs and SIGTERMs, with and without figures, at moments spread evenly from the CLI's start-up (its handlers
 installed) through the imports, the model's construction, the sweep, the figures and the writing, to just after
 the end, each timed from what the output folder shows of the run's progress, so that every phase is hit whatever
-the machine's load. Every time: exit 130 / 143 within 3 s, results.json (valid, ``interrupted`` set) and the
+the machine's load (the start-up's signals to fresh ``python -m flexsim.cli`` processes, the others to runs
+forked from a process that has made the start-up's imports: tests/fork_server.py). Every time: exit 130 / 143 within 3 s, results.json (valid, ``interrupted`` set) and the
 report written, no temporary file or lock left in the output folder, no traceback. Moments reach 5 % beyond the
 uninterrupted run, so a signal may come once the run has written complete results: then they must equal an
 uninterrupted run's, and the CLI says so (or, once the interpreter is exiting, the signal's default action ends
@@ -28,6 +29,7 @@ from flexsim import interrupts
 from flexsim.errors import Terminated
 from flexsim.output import figure_worker
 from flexsim.output.folder import LOCK
+from flexsim.study import without_times
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -76,15 +78,23 @@ def _phase(out: Path) -> str:
     return "figure" if shown["figure"] else "lock" if shown["lock"] else "ready"
 
 
-def _run(scen: Path, out: Path, figures: bool, sig: int | None = None, moment: tuple[str, float] = ("", 0.0)) -> dict:
-    """``flexsim run`` (SIGINT at its default action: a pytest-xdist worker starts its children with it ignored),
-    and ``sig`` sent at ``moment``: (marker, s after it), "ready" (the CLI installed its handlers) or one of
-    _markers, so that each phase is hit however fast the machine is at the time; the times of the markers, and
-    the phase the signal landed in (_phase, read right before it is sent: a run faster than the reference it
-    was planned from may have passed the planned phase by then)."""
-    cmd = [sys.executable, "-m", "flexsim.cli", "run", str(scen), "--out", str(out), "--quiet"]
-    p = subprocess.Popen(cmd + ([] if figures else ["--no-figures"]), stdout=subprocess.PIPE, stderr=subprocess.PIPE,
-                         text=True, preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+def _fresh(args: list[str], out: Path):
+    """``python -m flexsim.cli ARGS``, a fresh interpreter (SIGINT at its default action: a pytest-xdist worker
+    starts its children with it ignored)."""
+    return subprocess.Popen([sys.executable, "-m", "flexsim.cli", *args], stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+
+
+def _run(scen: Path, out: Path, figures: bool, sig: int | None = None, moment: tuple[str, float] = ("", 0.0),
+         start=_fresh) -> dict:
+    """``flexsim run`` started by ``start`` (_fresh, or the fork server's: tests/fork_server.py), and ``sig`` sent
+    at ``moment``: (marker, s after it), "ready" (the CLI installed its handlers) or one of _markers, so that each
+    phase is hit however fast the machine is at the time; the times of the markers, and the phase the signal
+    landed in (_phase, read right before it is sent: a run faster than the reference it was planned from may have
+    passed the planned phase by then)."""
+    args = ["run", str(scen), "--out", str(out), "--quiet"] + ([] if figures else ["--no-figures"])
+    p = start(args, out)
     t0 = time.monotonic()
     while not _handlers_installed(p.pid) and p.poll() is None and time.monotonic() - t0 < 30:
         time.sleep(0.002)
@@ -118,21 +128,40 @@ def _entries(res: dict) -> dict:
     return {k: len(v) for k, v in res.items() if isinstance(v, list) and k != "warnings"}
 
 
-def test_every_interrupt_leaves_results_and_nothing_else(tmp_path):
-    """The module docstring's 30 signals. Over 60 s on a loaded machine (178 s in a suite run under load): 32
-    whole ``flexsim run`` processes, two at a time, each paying Python's start-up and flexsim's imports; a signal
-    ends its process, so no two cases can share one (and the start-up and the imports are phases interrupted),
-    and the scenario is already the cheapest that has every phase (a modal Goland wing, 12 quasi-steady speeds)."""
+def _untimed(res: dict) -> dict:
+    """A run's results without its wall times."""
+    return {k: without_times(v) for k, v in res.items() if not k.endswith("_s")}
+
+
+def test_every_interrupt_leaves_results_and_nothing_else(tmp_path, fork_server):
+    """The module docstring's 30 signals. Over 60 s on a loaded machine (178 s in a suite run under load): 34
+    whole ``flexsim run`` processes, two at a time; a signal ends its process, so no two cases can share one, and
+    the scenario is already the cheapest that has every phase (a modal Goland wing, 12 quasi-steady speeds). The
+    signals planned in the start-up (Python's start and flexsim's imports are phases interrupted) go to fresh
+    ``python -m flexsim.cli`` processes; those planned from the lock on (the model, the sweep, the figures, the
+    writing, the exit) to runs forked by the fork server (tests/fork_server.py: the same process from the lock on,
+    without the start-up's 1 s of CPU), planned from a fresh run's phases and timed from the forked run's own
+    markers; two uninterrupted forked runs give a fresh run's results."""
     scen = tmp_path / "s.toml"
     scen.write_text(SCENARIO.format(aircraft=ROOT / "aircraft" / "goland_wing.toml"))
+
+    def forked(args, out):
+        return fork_server.run(args, out.with_name(out.name + ".stdout"), out.with_name(out.name + ".stderr"))
+
     # uninterrupted runs, two at once as below: the complete results, and how long a run lasts
     with ThreadPoolExecutor(PARALLEL) as ex:
         refs = dict(zip((True, False), ex.map(lambda f: _run(scen, tmp_path / f"ref{f}", f), (True, False))))
+        forked_refs = dict(zip((True, False), ex.map(lambda f: _run(scen, tmp_path / f"fork{f}", f, start=forked),
+                                                     (True, False))))
     complete = {}
     for figures, r in refs.items():
         assert r["rc"] == 0 and {"lock", "end"} <= set(r["at"]) and ("figure" in r["at"]) == figures, r["err"]
         complete[figures] = json.loads((tmp_path / f"ref{figures}" / "results.json").read_text())
         assert not complete[figures]["failures"] and complete[figures]["flutter"]
+        f = forked_refs[figures]
+        assert f["rc"] == 0 and set(f["at"]) == set(r["at"]) and not f["err"], f["err"]
+        same = json.loads((tmp_path / f"fork{figures}" / "results.json").read_text())
+        assert json.dumps(_untimed(same)) == json.dumps(_untimed(complete[figures]))  # every entry, bit for bit
     assert complete[True]["figures"] and not complete[False]["figures"]
 
     # a third with figures (their process costs as much again); in each group moments spread evenly over the run
@@ -155,7 +184,7 @@ def test_every_interrupt_leaves_results_and_nothing_else(tmp_path):
     def one(k):
         figures, sig = cases[k]
         out = tmp_path / f"run{k}"
-        return k, out, _run(scen, out, figures, sig, moments[k])
+        return k, out, _run(scen, out, figures, sig, moments[k], _fresh if moments[k][0] == "ready" else forked)
 
     with ThreadPoolExecutor(PARALLEL) as ex:
         outcomes = list(ex.map(one, range(N)))
@@ -163,8 +192,9 @@ def test_every_interrupt_leaves_results_and_nothing_else(tmp_path):
     for k, out, r in outcomes:
         figures, sig = cases[k]
         code = 130 if sig == signal.SIGINT else 143
-        where = (f"run {k} ({signal.Signals(sig).name} {moments[k][1]:.2f} s after {moments[k][0]}, landed in "
-                 f"{r['landed']}, figures {figures}): {r['err'][-2000:]}")
+        how = "fresh" if moments[k][0] == "ready" else "forked"
+        where = (f"run {k} ({how}, {signal.Signals(sig).name} {moments[k][1]:.2f} s after {moments[k][0]}, landed "
+                 f"in {r['landed']}, figures {figures}): {r['err'][-2000:]}")
         assert r["rc"] in (code, -sig) if r["sent"] else r["rc"] == 0, where
         # about a second; a loaded machine takes longer (README: 0.65 s median, 2.5 s at most, of 273 signals
         # to goland_wing with the load at 4-7 on 2 cores; here 2.2 s once in the CLI's start-up, with the load at 5)

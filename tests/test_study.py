@@ -85,14 +85,14 @@ def _speeds(res):
 @contextmanager
 def dask_cluster(folder: Path, n_workers: int = 2):
     """A Dask scheduler and ``n_workers`` workers started as a user starts them (``dask scheduler``, ``dask
-    worker``: processes of their own, in ``folder``, not this one); their address. Every process is ended on
-    the way out, the test failed or not."""
+    worker``: processes of their own, in ``folder``, not this one), at once: the block goes on while they start,
+    and calls the function it is given to wait for them and get the scheduler's address. Every process is ended on
+    the way out, the test failed or not: the workers first, then the scheduler (ended together, a worker that
+    loses its scheduler while it closes on SIGTERM hung for the 10 s allowed in 3 of 8 tries, Dask 2026.11)."""
     import os
     import signal
     import subprocess
     import sys
-
-    from dask.distributed import Client
 
     folder.mkdir()
     file = folder / "scheduler.json"
@@ -103,30 +103,35 @@ def dask_cluster(folder: Path, n_workers: int = 2):
         procs.append(subprocess.Popen(cmd, cwd=folder, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                       start_new_session=True))
 
-    try:
-        start(dask[0] + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(file)])
-        for _ in range(n_workers):  # each with the default threads (the cores), as `dask worker ADDRESS` has;
-            # no nanny: a process of its own that only watches its worker and restarts it
-            start(dask[1] + ["--scheduler-file", str(file), "--no-dashboard", "--no-nanny"])
+    def address() -> str:
+        from dask.distributed import Client
+
         deadline = time.monotonic() + 120
         while not file.exists() and time.monotonic() < deadline:
             time.sleep(0.2)
         with Client(scheduler_file=str(file), timeout=60) as client:
             client.wait_for_workers(n_workers, timeout=120)
-            address = client.scheduler.address
+            return client.scheduler.address
+
+    try:
+        start(dask[0] + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(file)])
+        for _ in range(n_workers):  # each with the default threads (the cores), as `dask worker ADDRESS` has;
+            # no nanny: a process of its own that only watches its worker and restarts it
+            start(dask[1] + ["--scheduler-file", str(file), "--no-dashboard", "--no-nanny"])
         yield address
     finally:
-        for p in procs:
-            try:
-                os.killpg(p.pid, signal.SIGTERM)
-            except ProcessLookupError:
-                pass
-        for p in procs:
-            try:
-                p.wait(10)
-            except subprocess.TimeoutExpired:
-                os.killpg(p.pid, signal.SIGKILL)
-                p.wait()
+        for group in (procs[1:], procs[:1]):  # the workers, then the scheduler
+            for p in group:
+                try:
+                    os.killpg(p.pid, signal.SIGTERM)
+                except ProcessLookupError:
+                    pass
+            for p in group:
+                try:
+                    p.wait(10)
+                except subprocess.TimeoutExpired:
+                    os.killpg(p.pid, signal.SIGKILL)
+                    p.wait()
 
 
 def test_local_processes_and_dask_agree(tmp_path, root, monkeypatch):
@@ -144,8 +149,6 @@ def test_local_processes_and_dask_agree(tmp_path, root, monkeypatch):
     scen = _write(tmp_path, root)
     monkeypatch.chdir(tmp_path)
     rel = scen.name  # relative to this process's folder, which the workers do not share
-    serial = run_scenario(rel, tmp_path / "a", workers=1)
-    pool = run_scenario(rel, tmp_path / "b", workers=2)
     (tmp_path / "trainer.toml").write_text((root / "tests" / "data" / "trainer.toml").read_text())
     (tmp_path / "loads.toml").write_text(LOADS_STUDY)
     # the loads scenario's two runs share this process's run context (models, trim solvers): what they compare
@@ -153,8 +156,11 @@ def test_local_processes_and_dask_agree(tmp_path, root, monkeypatch):
     from flexsim.context import RunContext
 
     here = RunContext()
-    loads_here = run_scenario("loads.toml", tmp_path / "d", workers=1, context=here)
-    with dask_cluster(tmp_path / "cluster") as address:
+    with dask_cluster(tmp_path / "cluster") as cluster:  # its processes start while the runs here go on
+        serial = run_scenario(rel, tmp_path / "a", workers=1)
+        pool = run_scenario(rel, tmp_path / "b", workers=2)
+        loads_here = run_scenario("loads.toml", tmp_path / "d", workers=1, context=here)
+        address = cluster()
         dask = run_scenario(rel, "c", scheduler=address)
         loads_dask = run_scenario("loads.toml", "e", scheduler=address, context=here)
     assert not dask["failures"], dask["failures"]
