@@ -132,17 +132,22 @@ def _alive(pids: set[int]) -> set[int]:
     return alive
 
 
-@pytest.mark.parametrize("sig,code", [(signal.SIGINT, 130), (signal.SIGTERM, 143)])
-def test_a_signal_stops_a_study_within_two_seconds(tmp_path, sig, code):
+@pytest.mark.parametrize("sig,code,fresh", [(signal.SIGINT, 130, True), (signal.SIGTERM, 143, False)])
+def test_a_signal_stops_a_study_within_two_seconds(tmp_path, request, sig, code, fresh):
     """Ctrl-C or SIGTERM during a study in worker processes: exit 130 / 143 within 2 s, the queued points
-    cancelled and the workers ended, the finished points' results written, the others marked, no temp file."""
+    cancelled and the workers ended, the finished points' results written, the others marked, no temp file.
+    Ctrl-C to a fresh ``python -m flexsim.cli`` process, SIGTERM to a run forked by the fork server
+    (tests/fork_server.py: the same process once it has made its start-up's imports; its workers spawned afresh)."""
     n = 48  # points enough that the study is still running 2 s after its workers started (0.2-0.5 s each)
     scen, out = _study(tmp_path, n), tmp_path / "out"
-    # SIGINT at its default in the child: a background job of a non-interactive shell, or a pytest-xdist worker,
-    # starts its children with SIGINT ignored, and Python (as any Unix tool) keeps ignoring it then
-    p = subprocess.Popen([sys.executable, "-m", "flexsim.cli", "run", str(scen), "--out", str(out), "--quiet",
-                          "--workers", "2"], stderr=subprocess.PIPE, text=True,
-                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    args = ["run", str(scen), "--out", str(out), "--quiet", "--workers", "2"]
+    if fresh:
+        # SIGINT at its default in the child: a background job of a non-interactive shell, or a pytest-xdist
+        # worker, starts its children with SIGINT ignored, and Python (as any Unix tool) keeps ignoring it then
+        p = subprocess.Popen([sys.executable, "-m", "flexsim.cli", *args], stderr=subprocess.PIPE, text=True,
+                             preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    else:
+        p = request.getfixturevalue("fork_server").run(args, tmp_path / "stdout", tmp_path / "stderr")
     deadline, workers = time.time() + 60, set()
     while time.time() < deadline and len(workers) < 2 and p.poll() is None:  # the study has started its workers
         workers = _workers(p.pid)

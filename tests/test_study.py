@@ -88,7 +88,8 @@ def dask_cluster(folder: Path, n_workers: int = 2):
     worker``: processes of their own, in ``folder``, not this one), at once: the block goes on while they start,
     and calls the function it is given to wait for them and get the scheduler's address. Every process is ended on
     the way out, the test failed or not: the workers first, then the scheduler (ended together, a worker that
-    loses its scheduler while it closes on SIGTERM hung for the 10 s allowed in 3 of 8 tries, Dask 2026.11)."""
+    loses its scheduler while it closes on SIGTERM hung for the 10 s allowed in 5 of 9 tries, Dask 2026.11;
+    the workers first: 0 of 8)."""
     import os
     import signal
     import subprocess
