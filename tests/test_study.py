@@ -85,15 +85,17 @@ def _speeds(res):
 @contextmanager
 def dask_cluster(folder: Path, n_workers: int = 2):
     """A Dask scheduler and ``n_workers`` workers started as a user starts them (``dask scheduler``, ``dask
-    worker``: processes of their own, in ``folder``, not this one), at once: the block goes on while they start,
-    and calls the function it is given to wait for them and get the scheduler's address. Every process is ended on
+    worker``: processes of their own, in ``folder``, not this one); their address. Every process is ended on
     the way out, the test failed or not: the workers first, then the scheduler (ended together, a worker that
-    loses its scheduler while it closes on SIGTERM hung for the 10 s allowed in 5 of 9 tries, Dask 2026.11;
-    the workers first: 0 of 8)."""
+    lost its scheduler while it closed on SIGTERM hung for the 10 s allowed in 5 of 9 tries, Dask 2026.11;
+    the workers first: 0 of 8). Started only when needed: an idle cluster takes 8 % of a core (heartbeats,
+    the workers' profilers)."""
     import os
     import signal
     import subprocess
     import sys
+
+    from dask.distributed import Client
 
     folder.mkdir()
     file = folder / "scheduler.json"
@@ -104,21 +106,17 @@ def dask_cluster(folder: Path, n_workers: int = 2):
         procs.append(subprocess.Popen(cmd, cwd=folder, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
                                       start_new_session=True))
 
-    def address() -> str:
-        from dask.distributed import Client
-
-        deadline = time.monotonic() + 120
-        while not file.exists() and time.monotonic() < deadline:
-            time.sleep(0.2)
-        with Client(scheduler_file=str(file), timeout=60) as client:
-            client.wait_for_workers(n_workers, timeout=120)
-            return client.scheduler.address
-
     try:
         start(dask[0] + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(file)])
         for _ in range(n_workers):  # each with the default threads (the cores), as `dask worker ADDRESS` has;
             # no nanny: a process of its own that only watches its worker and restarts it
             start(dask[1] + ["--scheduler-file", str(file), "--no-dashboard", "--no-nanny"])
+        deadline = time.monotonic() + 120
+        while not file.exists() and time.monotonic() < deadline:
+            time.sleep(0.2)
+        with Client(scheduler_file=str(file), timeout=60) as client:
+            client.wait_for_workers(n_workers, timeout=120)
+            address = client.scheduler.address
         yield address
     finally:
         for group in (procs[1:], procs[:1]):  # the workers, then the scheduler
@@ -157,11 +155,10 @@ def test_local_processes_and_dask_agree(tmp_path, root, monkeypatch):
     from flexsim.context import RunContext
 
     here = RunContext()
-    with dask_cluster(tmp_path / "cluster") as cluster:  # its processes start while the runs here go on
-        serial = run_scenario(rel, tmp_path / "a", workers=1)
-        pool = run_scenario(rel, tmp_path / "b", workers=2)
-        loads_here = run_scenario("loads.toml", tmp_path / "d", workers=1, context=here)
-        address = cluster()
+    serial = run_scenario(rel, tmp_path / "a", workers=1)
+    pool = run_scenario(rel, tmp_path / "b", workers=2)
+    loads_here = run_scenario("loads.toml", tmp_path / "d", workers=1, context=here)
+    with dask_cluster(tmp_path / "cluster") as address:
         dask = run_scenario(rel, "c", scheduler=address)
         loads_dask = run_scenario("loads.toml", "e", scheduler=address, context=here)
     assert not dask["failures"], dask["failures"]
