@@ -1,9 +1,9 @@
 """``flexsim`` command lines run as processes of their own, forked from one that has already imported what a run
 has imported when it locks its output folder (PRELOAD): for the tests that signal whole runs (test_interrupts,
 test_robustness), without Python's start-up and about 1 s of CPU of imports in each. conftest's session fixture
-``fork_server`` starts one server per test process (``python tests/fork_server.py ADDRESS``); ``ForkServer.run``
-asks it for a run and returns a handle like subprocess.Popen's (pid, poll, wait, send_signal, communicate,
-returncode).
+``fork_server`` starts one server per test process (``python -c _SERVER``, this file loaded by path);
+``ForkServer.run`` asks it for a run and returns a handle like subprocess.Popen's (pid, poll, wait, send_signal,
+communicate, returncode).
 
 Why a forked run behaves as ``flexsim ARGS`` (the console script) started afresh, where the tests look:
 - The server is started as the tests start ``python -m flexsim.cli`` (the test process's interpreter, environment
@@ -16,8 +16,8 @@ Why a forked run behaves as ``flexsim ARGS`` (the console script) started afresh
   action: -N, as subprocess reports), standard input /dev/null, output and errors to files, the working folder
   asked for; signal dispositions as a fresh interpreter started with SIGINT at its default (as the tests start
   theirs): SIGINT Python's default handler, SIGCHLD and SIGTERM default, Python's own SIGPIPE/SIGXFSZ settings kept.
-  Then ``sys.exit(flexsim.cli.main())`` with ``sys.argv`` set, at the module's top level as in the console
-  script, so the process ends through the interpreter's normal exit (atexit, threads, flushing).
+  Then ``sys.exit(flexsim.cli.main())`` with ``sys.argv`` set, at the top level of the server's program as in
+  the console script, so the process ends through the interpreter's normal exit (atexit, threads, flushing).
 - What differs: no start-up and no imports before the CLI installs its handlers (a phase the tests interrupt in
   fresh processes), the parent (the server; a run's own children are its), and the hash seed (the server's, shared
   by its children; no result of flexsim depends on it). After the lock a run imports, builds and writes as a fresh
