@@ -3,9 +3,9 @@ SIGINTs and SIGTERMs, with and without figures, at moments spread evenly from th
 installed) through the imports, the model's construction, the sweep, the figures and the writing, to just after
 the end, each timed from what the output folder shows of the run's progress, so that every phase is hit whatever
 the machine's load (the start-up's signals to fresh ``python -m flexsim.cli`` processes, the others to runs
-forked from a process that has made the start-up's imports: tests/fork_server.py). Every time: exit 130 / 143 within 3 s, results.json (valid, ``interrupted`` set) and the
-report written, no temporary file or lock left in the output folder, no traceback. Moments reach 5 % beyond the
-uninterrupted run, so a signal may come once the run has written complete results: then they must equal an
+forked from a process that has made the start-up's imports: tests/fork_server.py). Every time: exit 130 / 143
+within 3 s, results.json (valid, ``interrupted`` set) and the report written, no temporary file or lock left in
+the output folder, no traceback. Moments reach 5 % beyond the uninterrupted run, so a signal may come once the run has written complete results: then they must equal an
 uninterrupted run's, and the CLI says so (or, once the interpreter is exiting, the signal's default action ends
 it, which a shell reports as 130 / 143 too); a run that had already ended is not signalled, and must have exited 0
 with complete results. Then the mechanism in this process: a signal discarded by CasADi is raised again, holds,
