@@ -47,10 +47,12 @@ from ..structure.sections import skew
 from ..structure.cuts import GROUPS as CUT_GROUPS
 from ..structure.cuts import Cuts
 from ..structure.points import PointMap
+from ..structure.strain_beam import StrainBeam
 from .description import describe
 from .cache import FunctionCache
 from .functions import ModelFunctions
 from .kinematics import euler_rates
+from .mass_matrix import BeamChain, MassKinematics, mass_kinematics_of
 from .options import AeroOptions, lag_name
 from .parts import registry
 from .parts.base import AERODYNAMIC, EXTERNAL, GRAVITY, INERTIA, AeroPart, Assembly
@@ -309,6 +311,10 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     T_modal, first_moment = kinetic_energy(ms, V, w, q, qd, placed.masses)
     T = T_modal + sum((st.components[ci].part.kinetic_energy(pm, st.components[ci].component.name, V, w)
                        for ci in own), 0)
+    # the same sum's terms point by point, for the mass matrix (mass_matrix.py; the placed points are in T_modal)
+    mk_terms = [st.components[ci].part.mass_kinematics(pm, st.components[ci].component.name) for ci in own]
+    m_own, J_own, groups_own, mk_exprs = mass_kinematics_of(mk_terms)
+    mk_chains = tuple(_beam_chain(st, pm, st.components[ci], terms) for ci, terms in zip(own, mk_terms) if terms)
     a = Assembly(spec, st, layout, controls, x, xdot, u, wind, p, pm, ms, first_moment, n_points,
                  wind_offsets=offsets, parameter_offsets=p_offsets, placed=placed)
     inertia = a.loads[INERTIA]  # gravity and d'Alembert loads of those parts' mass points
@@ -360,6 +366,7 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     if holders.numel():  # the exact beams' rates, all at once (points.py)
         r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, z_def = ca.substitute(
             [r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, z_def], [holders], [rates])
+        mk_exprs = ca.substitute(mk_exprs, [holders], [rates])
     alpha_eff = ca.vertcat(*[b.open_symbol for _, b in opened]) if opened else ca.SX(0, 1)
     blocks = None
     if z_cut.numel():  # the local form r = B(x, z), z = d(x, z) (cuts.py), closed; then z eliminated in order
@@ -368,6 +375,7 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
         z_val, (r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, nodes_all) = ca.substitute_inplace(
             [z_cut], [z_def], [r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, nodes_all], False)
         blocks = ChainBlocks(z_cut, d_z, r_z, z_val[0], dict(zip(CUT_GROUPS, z_sizes)))
+        mk_exprs = ca.substitute(mk_exprs, [z_cut], [z_val[0]])  # (apart: the lists above as before)
     strip_r = [strip_all[:, i] for i in range(strip_all.shape[1])]
     # each open input's closure (strips: alpha_eff = C z + D alpha_qs by the lag states, or alpha_qs)
     aeff = _closure(opened, alpha_qs, x, layout)
@@ -387,8 +395,10 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
         open_inputs.append(OpenInput(part.key, b.open_symbol, graph, slice(None) if one else slice(at, at + m),
                                      U_all if one else U_all[at_t:at_t + mt]))
         at, at_t = at + m, at_t + mt
+    mass = MassKinematics(m_own, J_own, groups_own, mk_chains, *mk_exprs) if groups_own else None
     sym = ModelSymbols(xdot, x, u, wind, p, graph, T, nu, out_all, load_vec,
-                       ca.horzcat(*strip_r) if strip_r else ca.SX(3, 0), nodes_all, tuple(open_inputs), blocks)
+                       ca.horzcat(*strip_r) if strip_r else ca.SX(3, 0), nodes_all, tuple(open_inputs), blocks,
+                       T_modal, mass)
     model = Model(
         spec=spec, options=options, layout=layout, controls=controls, structure=st, aero_parts=tuple(aero_parts),
         n_wind=3 * n_points, symbols=sym, cache=cache if cache is not None else FunctionCache(),
@@ -412,6 +422,17 @@ def placed_model(family: Model, spec: AircraftSpec) -> Model:
     model = replace(family, spec=spec, structure=st, placement_values=placement.values(st), description=None)
     model.description = describe(model)
     return model
+
+
+def _beam_chain(st: AircraftStructure, pm: PointMap, cs: ComponentStructure, terms: list) -> BeamChain | None:
+    """The numbers the mass matrix's chain recursion takes of an exact beam whose root is fixed on the body
+    (mass_matrix.py eq. 2), or None (a beam riding on another component: its maps from its velocities)."""
+    name = cs.component.name
+    if pm.anchor(name) is not None or not isinstance(cs.numbers, StrainBeam):
+        return None
+    cols = st.cols(name)
+    return BeamChain(cs.numbers, np.arange(cols.start, cols.stop), np.asarray(cs.frame, float),
+                     tuple((float(key[1]), tuple(float(d) for d in key[2:5])) for *_, key in terms))
 
 
 def _closure(opened, alpha_qs, x, layout):

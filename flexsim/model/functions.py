@@ -175,10 +175,18 @@ class ModelFunctions:
         return self._get("coupling", make)
 
     def kinetic(self) -> ca.Function:
-        """x -> (T, M(q) = d2T/dnu2), nu = [V, omega, qd]."""
+        """x -> (T, M(q) = d2T/dnu2), nu = [V, omega, qd]; for a model with exact beams M is assembled from their
+        mass points' velocity maps and the Hessian of the rest of T (mass_matrix.py: the same matrix up to
+        rounding, at a cost linear in the elements to build)."""
         def make():
             s = self._sym
             T = s.kinetic_energy
+            if s.mass_points is not None:
+                from .mass_matrix import mass_matrix_function
+
+                g = self._layout.groups
+                return mass_matrix_function(s.x, T, s.kinetic_energy_integrals, s.velocities,
+                                            np.asarray(g["q"], int), np.asarray(g["qd"], int), s.mass_points)
             return ca.Function("kinetic", [s.x], [T, ca.hessian(T, s.velocities)[0]], ["x"], ["T", "M"])
         return self._get("kinetic", make)
 

@@ -99,6 +99,10 @@ class ModelSymbols:
     beam_nodes: ca.SX
     open_inputs: tuple[OpenInput, ...] = ()
     blocks: ChainBlocks | None = None  # the residual in local form (exact beams), for its jacobians
+    # the kinetic energy of the rigid body and the parts with linear kinematics (closed-form integrals), and the
+    # mass points of the others (exact beams), whose terms make the rest of T (mass_matrix.py; None: no such part)
+    kinetic_energy_integrals: ca.SX | None = None
+    mass_points: object | None = None  # mass_matrix.MassKinematics
 
     @property
     def residual_open(self) -> ca.SX:

@@ -246,6 +246,11 @@ class ExactBeam(StructurePart):
             T += 0.5 * m * ca.dot(v, v) + 0.5 * ca.bilin(Jb, om, om)
         return T
 
+    def mass_kinematics(self, pm, name: str) -> list:
+        """The terms of ``kinetic_energy``'s sum, point by point (StructurePart.mass_kinematics)."""
+        return [(m, J, pt.r, pt.rotation, pt.elastic_velocity(pm.qd), pt.angular_velocity(pm.qd), pt.key)
+                for m, pt, J in self._mass_points(pm, name)]
+
     def inertia(self, pm, name: str, owner: int, V, w, Vdot, wdot, g_b, loads) -> None:
         """Gravity and the d'Alembert loads of its mass points (Kane's form of the equations of motion, equivalent to
         Lagrange's on the same T): at each point the force m (g - a) with a the inertial acceleration in body

@@ -236,6 +236,14 @@ class StructurePart(ABC):
         the model's closed-form integrals)."""
         return 0
 
+    def mass_kinematics(self, pm, name: str) -> list:
+        """(m, J, r, rotation, elastic velocity, elastic angular velocity, key) of each mass point that
+        ``kinetic_energy`` sums (J the rotary inertia in the section's undeformed body axes; the rest body-axis
+        expressions, the velocities linear in qd; key the point's (component, s, *delta)): what the mass matrix
+        is assembled from (model/mass_matrix.py); none for the parts whose mass is in the model's closed-form
+        integrals."""
+        return []
+
     def inertia(self, pm, name: str, owner: int, V, w, Vdot, wdot, g_b, loads) -> None:
         """Gravity and the d'Alembert loads of its mass points into ``loads`` (the same parts)."""
 
