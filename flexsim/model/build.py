@@ -47,12 +47,11 @@ from ..structure.sections import skew
 from ..structure.cuts import GROUPS as CUT_GROUPS
 from ..structure.cuts import Cuts
 from ..structure.points import PointMap
-from ..structure.strain_beam import StrainBeam
 from .description import describe
 from .cache import FunctionCache
 from .functions import ModelFunctions
 from .kinematics import euler_rates
-from .mass_matrix import BeamChain, MassKinematics, mass_kinematics_of
+from .mass_matrix import MassKinematics, beam_chain, mass_kinematics_of
 from .options import AeroOptions, lag_name
 from .parts import registry
 from .parts.base import AERODYNAMIC, EXTERNAL, GRAVITY, INERTIA, AeroPart, Assembly
@@ -314,7 +313,8 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
     # the same sum's terms point by point, for the mass matrix (mass_matrix.py; the placed points are in T_modal)
     mk_terms = [st.components[ci].part.mass_kinematics(pm, st.components[ci].component.name) for ci in own]
     m_own, J_own, groups_own, mk_exprs = mass_kinematics_of(mk_terms)
-    mk_chains = tuple(_beam_chain(st, pm, st.components[ci], terms) for ci, terms in zip(own, mk_terms) if terms)
+    mk_chains = tuple(beam_chain(st, st.components[ci].component.name, [(key[1], key[2:5]) for *_, key in terms])
+                      for ci, terms in zip(own, mk_terms) if terms)
     a = Assembly(spec, st, layout, controls, x, xdot, u, wind, p, pm, ms, first_moment, n_points,
                  wind_offsets=offsets, parameter_offsets=p_offsets, placed=placed)
     inertia = a.loads[INERTIA]  # gravity and d'Alembert loads of those parts' mass points
@@ -422,17 +422,6 @@ def placed_model(family: Model, spec: AircraftSpec) -> Model:
     model = replace(family, spec=spec, structure=st, placement_values=placement.values(st), description=None)
     model.description = describe(model)
     return model
-
-
-def _beam_chain(st: AircraftStructure, pm: PointMap, cs: ComponentStructure, terms: list) -> BeamChain | None:
-    """The numbers the mass matrix's chain recursion takes of an exact beam whose root is fixed on the body
-    (mass_matrix.py eq. 2), or None (a beam riding on another component: its maps from its velocities)."""
-    name = cs.component.name
-    if pm.anchor(name) is not None or not isinstance(cs.numbers, StrainBeam):
-        return None
-    cols = st.cols(name)
-    return BeamChain(cs.numbers, np.arange(cols.start, cols.stop), np.asarray(cs.frame, float),
-                     tuple((float(key[1]), tuple(float(d) for d in key[2:5])) for *_, key in terms))
 
 
 def _closure(opened, alpha_qs, x, layout):

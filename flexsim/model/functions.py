@@ -295,6 +295,11 @@ class ModelFunctions:
             x = self._sym.x
             r = self._section_points(points)
             q = self._layout.groups["q"]
+            chains = _point_chains(self._structure, points)
+            if chains is not None:  # beams fixed on the body: dr/dq is their points' velocity map (mass_matrix.py)
+                from .mass_matrix import position_jacobian_function
+
+                return position_jacobian_function(x, r, np.asarray(q, int), chains)
             Jx = ca.jacobian(ca.vec(r), x)
             return ca.Function("section_point_jacobians", [x], [r, Jx[:, q.tolist()]], ["x"], ["r", "dr_dq"])
         return self._get(key, make)
@@ -341,6 +346,20 @@ class ModelFunctions:
         """The model's symbols and expressions (symbols.py), for building other functions of the same model (the
         simulators' symbolic ODE)."""
         return self._sym
+
+
+def _point_chains(structure, points: tuple):
+    """section_point_jacobians' points as runs of one exact beam each (mass_matrix.BeamChain), in their order, or
+    None if any is on a component that eq. (2) of mass_matrix.py does not take as written (its root on another)."""
+    from .mass_matrix import beam_chain
+
+    runs: list[list] = []
+    for name, s, delta in points:
+        if not runs or runs[-1][0] != name:
+            runs.append([name, []])
+        runs[-1][1].append((s, delta))
+    chains = [beam_chain(structure, name, pts) if structure is not None else None for name, pts in runs]
+    return None if not chains or any(c is None for c in chains) else chains
 
 
 def dynamic_rows(layout: StateLayout, free: np.ndarray | None = None) -> np.ndarray:

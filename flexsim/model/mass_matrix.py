@@ -64,6 +64,34 @@ class MassKinematics:
     angular_velocity: ca.SX
 
 
+def beam_chain(st, name: str, points) -> BeamChain | None:
+    """The BeamChain of component ``name`` of the AircraftStructure ``st`` for ``points`` ((s, delta) each), or None
+    where eq. (2) does not apply as written: not an exact beam, or its root rides on another component."""
+    from ..structure.strain_beam import StrainBeam
+
+    cs = st.component(name)
+    if cs.component.parent is not None or not isinstance(cs.numbers, StrainBeam):
+        return None
+    cols = st.cols(name)
+    return BeamChain(cs.numbers, np.arange(cols.start, cols.stop), np.asarray(cs.frame, float),
+                     tuple((float(s), tuple(float(d) for d in delta)) for s, delta in points))
+
+
+def position_jacobian_function(x: ca.SX, r: ca.SX, q_index: np.ndarray, chains: list[BeamChain]) -> ca.Function:
+    """x -> (r, dr/dq) of material points of exact beams fixed on the body, r (3, P) their positions (expressions)
+    in the order of the chains' points: dr/dq is the points' velocity map B of eq. (2) (d r / dt = B qd), placed
+    in the beams' columns of q."""
+    X = ca.MX.sym("x", x.sparsity())
+    n_q = int(q_index.size)
+    rows = []
+    for chain in chains:
+        B, _ = _chain_maps(x, X, chain, q_index)
+        S = ca.DM(ca.Sparsity.triplet(chain.cols.size, n_q, list(range(chain.cols.size)), chain.cols.tolist()), 1.0)
+        rows.append(ca.densify(ca.mtimes(B, S)))
+    r_val = ca.Function("section_points", [x], [r])(X)
+    return ca.Function("section_point_jacobians", [X], [r_val, ca.vertcat(*rows)], ["x"], ["r", "dr_dq"])
+
+
 def mass_kinematics_of(terms: list[list]) -> tuple[np.ndarray, np.ndarray, tuple[slice, ...], list]:
     """(m, J, groups, [r, rotation, velocity, angular velocity] as (3 or 9, P) expressions) from each component's
     StructurePart.mass_kinematics terms."""
@@ -108,20 +136,25 @@ def _chain_maps(x: ca.SX, X: ca.MX, chain: BeamChain, q_index: np.ndarray):
         ST.append(ca.SX(st[k]))
         Lam = ca.mtimes(Lam, E)
     frames.append(Lam)
-    pLG, pLD, pA, pF = [], [], [], []
+    pLG, pLD, pA, pF, seen = [], [], [], [], {}
     for (k, sigma), node in zip(where, at_node):
         if node:
             continue
-        f = sigma / float(L[k])
-        E, g, G, Dg, *_ = local(f * th[k], z, z)
-        pLG.append(ca.mtimes(frames[k], G))
-        pLD.append(ca.mtimes(frames[k], Dg))
-        pA.append(ca.mtimes(frames[k], g))
-        pF.append(ca.mtimes(frames[k], E))
-    outs = [ca.horzcat(*LG), ca.horzcat(*LD), ca.horzcat(*A), ca.horzcat(*ST), ca.horzcat(*frames)]
-    outs += [ca.horzcat(*v) if v else ca.SX(3, 0) for v in (pLG, pLD, pA, pF)]
+        if (k, sigma) not in seen:
+            E, g, G, Dg, *_ = local((sigma / float(L[k])) * th[k], z, z)
+            seen[k, sigma] = (ca.mtimes(frames[k], G), ca.mtimes(frames[k], Dg), ca.mtimes(frames[k], g),
+                              ca.mtimes(frames[k], E))
+        for out, v in zip((pLG, pLD, pA, pF), seen[k, sigma]):
+            out.append(v)
+    # [a x] (3 x 3 each, for Om x a = -[a x] Om) and the frames' offsets d = Lambda delta of the points
+    dvec = [ca.mtimes(frames[kn] if node else pF[j], ca.DM(delta))
+            for (s, delta), kn, node, j in _point_places(beam, chain.points, where, at_node)]
+    outs = [ca.horzcat(*LG), ca.horzcat(*LD), ca.horzcat(*[_cross_matrix(a) for a in A]), ca.horzcat(*A),
+            ca.horzcat(*ST)]
+    outs += [ca.horzcat(*v) if v else ca.SX(3, 0) for v in (pLG, pLD, [_cross_matrix(a) for a in pA], pA)]
+    outs += [ca.horzcat(*[_cross_matrix(d) for d in dvec])]
     numbers = ca.Function("chain_rate_numbers", [x], outs)(X)
-    LGm, LDm, Am, STm, Fm, pLGm, pLDm, pAm, pFm = numbers
+    LGm, LDm, AXm, Am, STm, pLGm, pLDm, pAXm, pAm, DXm = numbers
     # the rates' maps: theta_k' = S_k qd_c, epsilon_k' = s_k qd_c (constants)
     qs = ca.SX.sym("qd", beam.n)
     S = [ca.DM(ca.jacobian(t, qs)) for t in beam.rotations(qs, rates=True)]
@@ -134,35 +167,42 @@ def _chain_maps(x: ca.SX, X: ca.MX, chain: BeamChain, q_index: np.ndarray):
         a = Am[:, k]
         Lw = ca.mtimes(LGm[:, 3 * k:3 * k + 3], S[k])
         Lgd = ca.mtimes(LDm[:, 3 * k:3 * k + 3], S[k])
-        P = P + float(L[k]) * (STm[k] * (_cross_columns(Om, a) + Lgd) + ca.mtimes(a, s_ax[k]))
+        P = P + float(L[k]) * (STm[k] * (Lgd - ca.mtimes(AXm[:, 3 * k:3 * k + 3], Om)) + ca.mtimes(a, s_ax[k]))
         Om = Om + Lw
         nodes.append((Om, P))
-    C = ca.DM(chain.frame)
-    Bs, Rs, j = [], [], 0
-    for (s, delta), (k, sigma), node in zip(chain.points, where, at_node):
+    Bs, Rs, partial = [], [], {}
+    for i, ((s, delta), kn, node, j) in enumerate(_point_places(beam, chain.points, where, at_node)):
         if node:
-            kn = int(np.flatnonzero(np.abs(beam.s - s) <= 1e-12 * beam.s[-1])[0])
             Om, P = nodes[kn]
-            frame = Fm[:, 3 * kn:3 * kn + 3]
+        else:  # a point inside element k: the part f of it (one state per station, whatever the offsets)
+            k, sigma = where[i]
+            if (k, sigma) not in partial:
+                Om0, P0 = nodes[k]
+                f = sigma / float(L[k])
+                b3 = slice(3 * j, 3 * j + 3)
+                partial[k, sigma] = (
+                    Om0 + f * ca.mtimes(pLGm[:, b3], S[k]),
+                    P0 + sigma * (STm[k] * (f * ca.mtimes(pLDm[:, b3], S[k]) - ca.mtimes(pAXm[:, b3], Om0))
+                                  + ca.mtimes(pAm[:, j], s_ax[k])))
+            Om, P = partial[k, sigma]
+        if np.any(delta):  # P + Om x d
+            P = P - ca.mtimes(DXm[:, 3 * i:3 * i + 3], Om)
+        Bs.append(P)
+        Rs.append(Om)
+    C = ca.DM(np.kron(np.eye(len(Bs)), chain.frame))  # to body axes, every point at once
+    return ca.mtimes(C, ca.vertcat(*Bs)), ca.mtimes(C, ca.vertcat(*Rs))
+
+
+def _point_places(beam, points, where, at_node):
+    """(point, its node (or None), at a node, its index among the points inside elements) of each point."""
+    j, out = 0, []
+    for (s, delta), (k, sigma), node in zip(points, where, at_node):
+        if node:
+            out.append(((s, delta), int(np.flatnonzero(np.abs(beam.s - s) <= 1e-12 * beam.s[-1])[0]), True, None))
         else:
-            Om0, P0 = nodes[k]
-            f = sigma / float(L[k])
-            a = pAm[:, j]
-            Om = Om0 + f * ca.mtimes(pLGm[:, 3 * j:3 * j + 3], S[k])
-            P = P0 + sigma * (STm[k] * (_cross_columns(Om0, a) + f * ca.mtimes(pLDm[:, 3 * j:3 * j + 3], S[k]))
-                              + ca.mtimes(a, f * s_ax[k]))
-            frame = pFm[:, 3 * j:3 * j + 3]
+            out.append(((s, delta), None, False, j))
             j += 1
-        if np.any(delta):
-            P = P + _cross_columns(Om, ca.mtimes(frame, ca.DM(delta)))
-        Bs.append(ca.mtimes(C, P))
-        Rs.append(ca.mtimes(C, Om))
-    return ca.vertcat(*Bs), ca.vertcat(*Rs)
-
-
-def _cross_columns(Om, a):
-    """Each column of Om (3 x N) crossed with the 3-vector a: -[a x] Om."""
-    return -ca.mtimes(_cross_matrix(a), Om)
+    return out
 
 
 def _mapped_maps(x: ca.SX, X: ca.MX, vel: ca.SX, qd_index: np.ndarray, cols: np.ndarray, P: int):
@@ -186,7 +226,6 @@ def mass_matrix_function(x: ca.SX, T: ca.SX, T_rest: ca.SX, nu: ca.SX, q_index: 
     X = ca.MX.sym("x", x.sparsity())
     T_val, M = ca.Function("kinetic_rest", [x], [T, ca.hessian(T_rest, nu)[0]])(X)
     M = ca.densify(M)
-    R_all, Rot_all = ca.Function("mass_geometry", [x], [mk.r, mk.rotation])(X)
     rates = ca.vertcat(mk.velocity, mk.angular_velocity)  # (6, P): linear in qd
     qd_of_x = x[qd_index.tolist()]
     for g, chain in zip(mk.groups, mk.chains):
@@ -202,22 +241,24 @@ def mass_matrix_function(x: ca.SX, T: ca.SX, T_rest: ca.SX, nu: ca.SX, q_index: 
                 continue
             Bv, Rw = _mapped_maps(x, X, vel, qd_index, cols, P)
         m = mk.m[g]
-        r = R_all[:, g]  # (3, P)
-        rot = Rot_all[:, g]  # (9, P)
-        Jb = []  # J_b = Lambda J Lambda^T of each point
+        # the q-dependent numbers of (1) (SX): J_b = Lambda J Lambda^T and m [r x] of each point, side by side,
+        # J_b block diagonal, and the (omega, omega) block sum m (|r|^2 I - r r^T) + J_b
+        r, rot = mk.r[:, g], mk.rotation[:, g]
+        Jb, Cx = [], []
         for k in range(P):
             Lk = ca.reshape(rot[:, k], 3, 3)
             Jb.append(ca.mtimes(ca.mtimes(Lk, ca.DM(mk.J[g][k])), Lk.T))
-        Crow = ca.horzcat(*[m[k] * _cross_matrix(r[:, k]) for k in range(P)])  # m [r x], side by side (3, 3P)
-        Sm = ca.DM(np.kron(m[None, :], np.eye(3)))  # (3, 3P): sum m B
+            Cx.append(m[k] * _cross_matrix(r[:, k]))
         rm = ca.mtimes(r, ca.DM(m))  # sum m r
         rr = ca.mtimes(ca.mtimes(r, ca.diag(ca.DM(m))), r.T)  # sum m r r^T
         Mww = ca.trace(rr) * ca.DM.eye(3) - rr + sum(Jb[1:], Jb[0])
-        Mvw = -_cross_matrix(rm)
+        Jrow, Jblk, Crow, Mvw, Mww = ca.Function("mass_point_numbers", [x], [
+            ca.horzcat(*Jb), ca.diagcat(*Jb), ca.horzcat(*Cx), -_cross_matrix(rm), Mww])(X)
+        Sm = ca.DM(np.kron(m[None, :], np.eye(3)))  # (3, 3P): sum m B
         Mvq = ca.mtimes(Sm, Bv)
-        Mwq = ca.mtimes(Crow, Bv) + ca.mtimes(ca.horzcat(*Jb), Rw)
+        Mwq = ca.mtimes(Crow, Bv) + ca.mtimes(Jrow, Rw)
         Bm = ca.mtimes(ca.diag(ca.DM(np.sqrt(np.repeat(m, 3)))), Bv)
-        Mqq = ca.mtimes(Bm.T, Bm) + ca.mtimes(Rw.T, ca.mtimes(ca.diagcat(*Jb), Rw))
+        Mqq = ca.mtimes(Bm.T, Bm) + ca.mtimes(Rw.T, ca.mtimes(Jblk, Rw))
         blk = ca.blockcat([[float(m.sum()) * ca.DM.eye(3), Mvw, Mvq], [Mvw.T, Mww, Mwq], [Mvq.T, Mwq.T, Mqq]])
         at = np.concatenate([np.arange(6), 6 + cols])
         S = ca.DM(ca.Sparsity.triplet(at.size, n_nu, list(range(at.size)), at.tolist()), 1.0)

@@ -161,8 +161,12 @@ class ExactBeam(StructurePart):
         return pm.cache[key]
 
     def section(self, pm, name: str, s: float):
-        """(Lambda(s), p(s)) in its component frame (strain_beam.py eq. 1), as expressions."""
-        return self.beam(pm, name).section(self.chain(pm, name), s)
+        """(Lambda(s), p(s)) in its component frame (strain_beam.py eq. 1), as expressions (once per station and
+        map: the points of one section at several offsets share it)."""
+        key = ("section", name, float(s))
+        if key not in pm.cache:
+            pm.cache[key] = self.beam(pm, name).section(self.chain(pm, name), s)
+        return pm.cache[key]
 
     def point(self, pm, name: str, s: float, delta: np.ndarray) -> Point:
         cs = pm.st.component(name)
