@@ -81,7 +81,7 @@ def mirror_operator(model, tol: float = 1e-8) -> np.ndarray | None:
                 rows_dst += [dst.B, dst.R]
         A = np.concatenate(rows_dst).reshape(-1, st.n_q)
         b = np.concatenate(rows_src).reshape(-1, st.n_q)
-        Pq, *_ = np.linalg.lstsq(A, b, rcond=None)
+        Pq = _block_lstsq(A, b)
         if np.linalg.norm(A @ Pq - b) > tol * max(1.0, np.linalg.norm(b)):
             return None
         Pq[np.abs(Pq) < 1e-12] = 0.0
@@ -93,3 +93,27 @@ def mirror_operator(model, tol: float = 1e-8) -> np.ndarray | None:
     for part in model.aero_parts:  # their states (strips: lag states follow their strip's mirror strip)
         part.mirror_states(P, lay, lambda name: _mirror_component(model, name), st)
     return P
+
+
+def _block_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """np.linalg.lstsq(A, b)'s solution, one independent block at a time: the columns of A fall into groups that
+    no row of A couples (the coordinates of components that move apart: two wings on the body), and the least
+    squares problem, its minimum-norm solution included, is the sum of theirs (a dense solve of the whole would
+    cost the cube of the elements: 2.7 s at 100 elements per wing of the flying wing)."""
+    from scipy.sparse import csr_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    nz = A != 0.0
+    rows, cols = np.nonzero(nz)
+    m, n = A.shape
+    # rows and columns as one graph: row i is node n + i, joined to the columns it reads
+    graph = csr_matrix((np.ones(rows.size), (cols, n + rows)), shape=(n + m, n + m))
+    n_blocks, label = connected_components(graph, directed=False)
+    X = np.zeros((n, b.shape[1]))
+    col_label, row_label = label[:n], label[n:]
+    for k in np.unique(col_label):
+        c = np.flatnonzero(col_label == k)
+        r = np.flatnonzero(row_label == k)
+        if r.size:
+            X[c], *_ = np.linalg.lstsq(A[np.ix_(r, c)], b[r], rcond=None)
+    return X
