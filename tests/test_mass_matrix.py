@@ -41,6 +41,9 @@ def test_mass_matrix_is_the_hessian_of_the_kinetic_energy(bent):
     assert T.item() == T_ref.item()
     assert np.array_equal(M, M.T)
     assert np.abs(M - M_ref).max() <= 2e-15 * np.abs(M_ref).max()
+    M0, M0_ref = (np.array(f(np.zeros_like(x))[1]) for f in (model.functions.kinetic(), ca.Function(
+        "k", [s.x], [s.kinetic_energy, ca.hessian(s.kinetic_energy, s.velocities)[0]])))
+    assert np.array_equal(M0[:6, :6], M0_ref[:6, :6])  # the mass and its moments (a trim's scale): bit for bit
     nu = x[model.layout.velocities]
     assert 0.5 * nu @ M @ nu == pytest.approx(T.item(), rel=1e-13)
     assert np.abs(M_ref[np.abs(M) == 0.0]).max(initial=0.0) == 0.0  # no entry of the Hessian left out

@@ -10,7 +10,9 @@ A = [I, -[r x], B], and Omega = G nu, G = [0, I, R], the point's part of M is ex
     M_p = m A^T A + G^T J_b G                                                                                (1)
 
 (the mass-point sum's M: Meirovitch & Tuzcu 2004), so M = the Hessian of the rest of T (the rigid body and the
-parts with linear kinematics: closed-form integrals, build.py) plus sum_p M_p. B and R are the velocity maps of
+parts with linear kinematics: closed-form integrals, build.py) plus sum_p M_p; its rigid 6 x 6 block (the mass
+and its moments) is the Hessian of the whole T in [V, omega] (O(n) to build, the same numbers as the whole
+Hessian's block: a trim's scale). B and R are the velocity maps of
 strain_beam.py's eq. (2), which is linear in the rates: along the chain from the root, with the element's frame
 Lambda_k, mean tangent a_k = Lambda_k g_k, G_k and Dg_k at theta_k (element_function) and the rates' maps
 theta_k' = S_k qd, epsilon_k' = s_k qd,
@@ -263,8 +265,12 @@ def mass_matrix_function(x: ca.SX, T: ca.SX, T_rest: ca.SX, nu: ca.SX, q_index: 
         at = np.concatenate([np.arange(6), 6 + cols])
         S = ca.DM(ca.Sparsity.triplet(at.size, n_nu, list(range(at.size)), at.tolist()), 1.0)
         M = M + ca.densify(ca.mtimes(ca.mtimes(S.T, blk), S))
-    # exactly symmetric, as the Hessian is (the products above round their two triangles apart)
-    return ca.Function("kinetic", [X], [T_val, 0.5 * (M + M.T)], ["x"], ["T", "M"])
+    # exactly symmetric, as the Hessian is (the products above round their two triangles apart); the rigid block
+    # (total mass, first and second moments: O(n) to build) as the Hessian of the whole T in [V, omega] gives it,
+    # bit for bit the whole Hessian's (a trim scales its equations by M[0, 0])
+    M = 0.5 * (M + M.T)
+    M[0:6, 0:6] = ca.densify(ca.Function("kinetic_rigid", [x], [ca.hessian(T, nu[0:6])[0]])(X))
+    return ca.Function("kinetic", [X], [T_val, M], ["x"], ["T", "M"])
 
 
 def _cross_matrix(v):
