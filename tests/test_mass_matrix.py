@@ -4,7 +4,8 @@ positions: each checked against the second method (CasADi's symbolic Hessian of 
 positions) at a bent, moving state, and T = 1/2 nu^T M nu (T is quadratic in the velocities nu). Models: the
 curved, extensible cantilever (tests/data/curved_cantilever.toml: initial curvature, elongations, points inside
 elements), the split cantilever (an exact beam riding on another: its maps from its velocities at unit rates) and
-the flying wing with 4 elements per wing (a rigid body and two exact wings)."""
+the flying wing with 4 elements per wing (a rigid body and two exact wings). kinetic() takes the assembled
+M above mass_matrix.HESSIAN_ELEMENTS elements (the 45-element wings), the Hessian below (these small models)."""
 
 import casadi as ca
 import numpy as np
@@ -35,13 +36,13 @@ def test_mass_matrix_is_the_hessian_of_the_kinetic_energy(bent):
     assert s.mass_points is not None
     if name == "split":
         assert any(c is None for c in s.mass_points.chains) and any(c is not None for c in s.mass_points.chains)
-    T, M = (np.array(a) for a in model.functions.kinetic()(x))
+    T, M = (np.array(a) for a in model.functions.kinetic_assembled()(x))
     T_ref, M_ref = (np.array(a) for a in ca.Function("k", [s.x], [s.kinetic_energy, ca.hessian(
         s.kinetic_energy, s.velocities)[0]])(x))
     assert T.item() == T_ref.item()
     assert np.array_equal(M, M.T)
     assert np.abs(M - M_ref).max() <= 2e-15 * np.abs(M_ref).max()
-    M0, M0_ref = (np.array(f(np.zeros_like(x))[1]) for f in (model.functions.kinetic(), ca.Function(
+    M0, M0_ref = (np.array(f(np.zeros_like(x))[1]) for f in (model.functions.kinetic_assembled(), ca.Function(
         "k", [s.x], [s.kinetic_energy, ca.hessian(s.kinetic_energy, s.velocities)[0]])))
     assert np.array_equal(M0[:6, :6], M0_ref[:6, :6])  # the mass and its moments (a trim's scale): bit for bit
     nu = x[model.layout.velocities]
@@ -64,3 +65,13 @@ def test_deformed_point_jacobians_are_those_of_the_positions(bent):
         ca.vec(r_expr), fn.symbols().x)[:, q.tolist()]])(x))
     assert np.array_equal(r, r_ref)
     assert np.abs(J - J_ref).max() <= 2e-15 * np.abs(J_ref).max()
+
+
+def test_kinetic_takes_the_assembled_matrix_above_the_element_count(bent, root):
+    name, model, x = bent
+    assert model.functions.kinetic().is_a("SXFunction")  # small: the Hessian
+    over = {f"component.{w}.{k}": v for w in ("wing_right", "wing_left") for k, v in (("beam", "exact"),
+                                                                                       ("n_elements", 17))}
+    if name == "flying_wing":  # 34 elements in all
+        big = flexsim.build_model(flexsim.load_aircraft(root / "aircraft" / "flying_wing.toml", over), "QS")
+        assert big.functions.kinetic() is big.functions.kinetic_assembled()

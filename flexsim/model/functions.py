@@ -175,20 +175,32 @@ class ModelFunctions:
         return self._get("coupling", make)
 
     def kinetic(self) -> ca.Function:
-        """x -> (T, M(q) = d2T/dnu2), nu = [V, omega, qd]; for a model with exact beams M is assembled from their
-        mass points' velocity maps and the Hessian of the rest of T (mass_matrix.py: the same matrix up to
-        rounding, at a cost linear in the elements to build)."""
+        """x -> (T, M(q) = d2T/dnu2), nu = [V, omega, qd]: CasADi's Hessian of T, or for a model with exact beams
+        of more than mass_matrix.HESSIAN_ELEMENTS elements in all ``kinetic_assembled`` (the same matrix up to
+        rounding, built in time linear in the elements; mass_matrix.assembled)."""
+        from .mass_matrix import assembled
+
+        if self._sym.mass_points is not None and assembled(self._structure):
+            return self.kinetic_assembled()
+
         def make():
             s = self._sym
             T = s.kinetic_energy
-            if s.mass_points is not None:
-                from .mass_matrix import mass_matrix_function
-
-                g = self._layout.groups
-                return mass_matrix_function(s.x, T, s.kinetic_energy_integrals, s.velocities,
-                                            np.asarray(g["q"], int), np.asarray(g["qd"], int), s.mass_points)
             return ca.Function("kinetic", [s.x], [T, ca.hessian(T, s.velocities)[0]], ["x"], ["T", "M"])
         return self._get("kinetic", make)
+
+    def kinetic_assembled(self) -> ca.Function:
+        """x -> (T, M) of a model with exact beams, M assembled from their mass points' velocity maps and the
+        Hessian of the rest of T (mass_matrix.py)."""
+        from .mass_matrix import mass_matrix_function
+
+        s = self._sym
+        if s.mass_points is None:
+            raise ValueError("the model has no exact beams: its mass matrix is kinetic()'s Hessian")
+        g = self._layout.groups
+        return self._get("kinetic_assembled", lambda: mass_matrix_function(
+            s.x, s.kinetic_energy, s.kinetic_energy_integrals, s.velocities, np.asarray(g["q"], int),
+            np.asarray(g["qd"], int), s.mass_points))
 
     def kinetic_parametric(self) -> ca.Function:
         """(x, p) -> (T, M): the kinetic energy of a model whose mass points' places are parameters

@@ -37,6 +37,22 @@ import casadi as ca
 import numpy as np
 
 
+# Up to this many exact-beam elements in all, kinetic() keeps CasADi's Hessian of T (0.1-0.2 s to build there):
+# its mass metric, bit for bit, keeps the mode tracker's picks at exact ties (the conjugation tie of a pair
+# splitting into two real roots, stability/tracking.py) where the assembled M's rounding would flip them
+# (flying_wing_exact, 8 elements per wing: case b's exact-wing sweep from 62.5 m/s); above, the assembled M.
+HESSIAN_ELEMENTS = 32
+
+
+def assembled(structure) -> bool:
+    """Whether the model of ``structure`` (an AircraftStructure) takes the assembled mass matrix: its exact beams
+    have more than HESSIAN_ELEMENTS elements in all."""
+    if structure is None:
+        return False
+    n = sum(cs.component.n_elements for cs in structure.components if not cs.part.linear_kinematics)
+    return n > HESSIAN_ELEMENTS
+
+
 @dataclass(frozen=True)
 class BeamChain:
     """What eq. (2) needs of one exact beam whose root is fixed on the body: its elements (strain_beam.StrainBeam),
