@@ -1,6 +1,6 @@
 """The mass matrix M(q) = d2T/dnu2, nu = [V, omega, qd], of a model with exact beams, assembled from its mass
 points' velocity maps instead of the symbolic Hessian of the whole kinetic energy (issue 23: that Hessian's build
-grows with the cube of the elements: 2.9 s at 45 and 23 s at 100 elements per wing of the flying wing).
+grows with the cube of the elements: 2.9 s at 45 and 23 s at 100 elements per wing of the flying wing, profiled).
 
 The exact beams' kinetic energy (structure/exact_beam.py) is a sum over their mass points,
 T_p = 1/2 m |V + omega x r + v_el|^2 + 1/2 (omega + omega_el)^T J_b (omega + omega_el), J_b = Lambda J Lambda^T,
