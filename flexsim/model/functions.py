@@ -175,12 +175,32 @@ class ModelFunctions:
         return self._get("coupling", make)
 
     def kinetic(self) -> ca.Function:
-        """x -> (T, M(q) = d2T/dnu2), nu = [V, omega, qd]."""
+        """x -> (T, M(q) = d2T/dnu2), nu = [V, omega, qd]: CasADi's Hessian of T, or for a model with exact beams
+        of more than mass_matrix.HESSIAN_ELEMENTS elements in all ``kinetic_assembled`` (the same matrix up to
+        rounding, built in time linear in the elements; mass_matrix.assembled)."""
+        from .mass_matrix import assembled
+
+        if self._sym.mass_points is not None and assembled(self._structure):
+            return self.kinetic_assembled()
+
         def make():
             s = self._sym
             T = s.kinetic_energy
             return ca.Function("kinetic", [s.x], [T, ca.hessian(T, s.velocities)[0]], ["x"], ["T", "M"])
         return self._get("kinetic", make)
+
+    def kinetic_assembled(self) -> ca.Function:
+        """x -> (T, M) of a model with exact beams, M assembled from their mass points' velocity maps and the
+        Hessian of the rest of T (mass_matrix.py)."""
+        from .mass_matrix import mass_matrix_function
+
+        s = self._sym
+        if s.mass_points is None:
+            raise ValueError("the model has no exact beams: its mass matrix is kinetic()'s Hessian")
+        g = self._layout.groups
+        return self._get("kinetic_assembled", lambda: mass_matrix_function(
+            s.x, s.kinetic_energy, s.kinetic_energy_integrals, s.velocities, np.asarray(g["q"], int),
+            np.asarray(g["qd"], int), s.mass_points))
 
     def kinetic_parametric(self) -> ca.Function:
         """(x, p) -> (T, M): the kinetic energy of a model whose mass points' places are parameters
@@ -287,6 +307,11 @@ class ModelFunctions:
             x = self._sym.x
             r = self._section_points(points)
             q = self._layout.groups["q"]
+            chains = _point_chains(self._structure, points)
+            if chains is not None:  # beams fixed on the body: dr/dq is their points' velocity map (mass_matrix.py)
+                from .mass_matrix import position_jacobian_function
+
+                return position_jacobian_function(x, r, np.asarray(q, int), chains)
             Jx = ca.jacobian(ca.vec(r), x)
             return ca.Function("section_point_jacobians", [x], [r, Jx[:, q.tolist()]], ["x"], ["r", "dr_dq"])
         return self._get(key, make)
@@ -333,6 +358,20 @@ class ModelFunctions:
         """The model's symbols and expressions (symbols.py), for building other functions of the same model (the
         simulators' symbolic ODE)."""
         return self._sym
+
+
+def _point_chains(structure, points: tuple):
+    """section_point_jacobians' points as runs of one exact beam each (mass_matrix.BeamChain), in their order, or
+    None if any is on a component that eq. (2) of mass_matrix.py does not take as written (its root on another)."""
+    from .mass_matrix import beam_chain
+
+    runs: list[list] = []
+    for name, s, delta in points:
+        if not runs or runs[-1][0] != name:
+            runs.append([name, []])
+        runs[-1][1].append((s, delta))
+    chains = [beam_chain(structure, name, pts) if structure is not None else None for name, pts in runs]
+    return None if not chains or any(c is None for c in chains) else chains
 
 
 def dynamic_rows(layout: StateLayout, free: np.ndarray | None = None) -> np.ndarray:

@@ -161,8 +161,12 @@ class ExactBeam(StructurePart):
         return pm.cache[key]
 
     def section(self, pm, name: str, s: float):
-        """(Lambda(s), p(s)) in its component frame (strain_beam.py eq. 1), as expressions."""
-        return self.beam(pm, name).section(self.chain(pm, name), s)
+        """(Lambda(s), p(s)) in its component frame (strain_beam.py eq. 1), as expressions (once per station and
+        map: the points of one section at several offsets share it)."""
+        key = ("section", name, float(s))
+        if key not in pm.cache:
+            pm.cache[key] = self.beam(pm, name).section(self.chain(pm, name), s)
+        return pm.cache[key]
 
     def point(self, pm, name: str, s: float, delta: np.ndarray) -> Point:
         cs = pm.st.component(name)
@@ -245,6 +249,11 @@ class ExactBeam(StructurePart):
             Jb = ca.mtimes(ca.mtimes(pt.rotation, dm(J)), pt.rotation.T)
             T += 0.5 * m * ca.dot(v, v) + 0.5 * ca.bilin(Jb, om, om)
         return T
+
+    def mass_kinematics(self, pm, name: str) -> list:
+        """The terms of ``kinetic_energy``'s sum, point by point (StructurePart.mass_kinematics)."""
+        return [(m, J, pt.r, pt.rotation, pt.elastic_velocity(pm.qd), pt.angular_velocity(pm.qd), pt.key)
+                for m, pt, J in self._mass_points(pm, name)]
 
     def inertia(self, pm, name: str, owner: int, V, w, Vdot, wdot, g_b, loads) -> None:
         """Gravity and the d'Alembert loads of its mass points (Kane's form of the equations of motion, equivalent to
