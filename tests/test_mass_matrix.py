@@ -4,8 +4,8 @@ positions: each checked against the second method (CasADi's symbolic Hessian of 
 positions) at a bent, moving state, and T = 1/2 nu^T M nu (T is quadratic in the velocities nu). Models: the
 curved, extensible cantilever (tests/data/curved_cantilever.toml: initial curvature, elongations, points inside
 elements), the split cantilever (an exact beam riding on another: its maps from its velocities at unit rates) and
-the flying wing with 4 elements per wing (a rigid body and two exact wings). kinetic() takes the assembled
-M above mass_matrix.HESSIAN_ELEMENTS elements (the 45-element wings), the Hessian below (these small models)."""
+the flying wing with 4 elements per wing (a rigid body and two exact wings). kinetic() of a model with exact
+beams is the assembled M."""
 
 import casadi as ca
 import numpy as np
@@ -67,11 +67,6 @@ def test_deformed_point_jacobians_are_those_of_the_positions(bent):
     assert np.abs(J - J_ref).max() <= 2e-15 * np.abs(J_ref).max()
 
 
-def test_kinetic_takes_the_assembled_matrix_above_the_element_count(bent, root):
-    name, model, x = bent
-    assert model.functions.kinetic().is_a("SXFunction")  # small: the Hessian
-    over = {f"component.{w}.{k}": v for w in ("wing_right", "wing_left") for k, v in (("beam", "exact"),
-                                                                                       ("n_elements", 17))}
-    if name == "flying_wing":  # 34 elements in all
-        big = flexsim.build_model(flexsim.load_aircraft(root / "aircraft" / "flying_wing.toml", over), "QS")
-        assert big.functions.kinetic() is big.functions.kinetic_assembled()
+def test_kinetic_of_a_model_with_exact_beams_is_the_assembled_matrix(bent):
+    _, model, _ = bent
+    assert model.functions.kinetic() is model.functions.kinetic_assembled()

@@ -176,7 +176,7 @@ class ModelFunctions:
 
     def kinetic(self) -> ca.Function:
         """x -> (T, M(q) = d2T/dnu2), nu = [V, omega, qd]: CasADi's Hessian of T, or for a model with exact beams
-        of more than mass_matrix.HESSIAN_ELEMENTS elements in all ``kinetic_assembled`` (the same matrix up to
+        ``kinetic_assembled`` (the same matrix up to
         rounding, built in time linear in the elements; mass_matrix.assembled)."""
         from .mass_matrix import assembled
 

@@ -37,20 +37,13 @@ import casadi as ca
 import numpy as np
 
 
-# Up to this many exact-beam elements in all, kinetic() keeps CasADi's Hessian of T (0.1-0.2 s to build there):
-# its mass metric, bit for bit, keeps the mode tracker's picks at exact ties (the conjugation tie of a pair
-# splitting into two real roots, stability/tracking.py) where the assembled M's rounding would flip them
-# (flying_wing_exact, 8 elements per wing: case b's exact-wing sweep from 62.5 m/s); above, the assembled M.
-HESSIAN_ELEMENTS = 32
-
-
 def assembled(structure) -> bool:
-    """Whether the model of ``structure`` (an AircraftStructure) takes the assembled mass matrix: its exact beams
-    have more than HESSIAN_ELEMENTS elements in all."""
+    """Whether the model of ``structure`` (an AircraftStructure) takes the assembled mass matrix: it has exact
+    beams. (Their Hessian of T costs O(n^3) to build; the mode tracker's exact ties, where the rounding of the
+    mass metric used to decide a pick, are decided by a rule of their own: stability/tracking.py _canonical.)"""
     if structure is None:
         return False
-    n = sum(cs.component.n_elements for cs in structure.components if not cs.part.linear_kinematics)
-    return n > HESSIAN_ELEMENTS
+    return any(not cs.part.linear_kinematics for cs in structure.components)
 
 
 @dataclass(frozen=True)
