@@ -25,6 +25,7 @@ def stop_pool(pool, wait: float = 2.0) -> None:
     left to the pool: cancelling them here too made its manager thread fail (``InvalidStateError: CANCELLED``,
     printed from the thread) when it marked them broken."""
     procs = list((getattr(pool, "_processes", None) or {}).values())
+    thread = getattr(pool, "_executor_manager_thread", None)  # read before shutdown, which sets it to None
     pool.shutdown(wait=False, cancel_futures=True)
     for p in procs:
         p.terminate()
@@ -39,7 +40,7 @@ def stop_pool(pool, wait: float = 2.0) -> None:
     # the pool's manager thread closes its wake-up pipe when it ends; if the interpreter exits first, the
     # executor's exit hook (concurrent.futures.process._python_exit) can write to that pipe as the thread closes
     # it, unlocked in CPython 3.11 ("OSError: [Errno 9] Bad file descriptor", printed at exit after an
-    # interrupt): so the thread is let end here, its processes being gone
-    thread = getattr(pool, "_executor_manager_thread", None)
+    # interrupt): so the thread is let end here, its processes being gone (it reaps them itself: until it has, a
+    # waitpid elsewhere may find no child to wait for and a process look as if it had not exited)
     if thread is not None and thread.is_alive():
         thread.join(wait)
