@@ -15,12 +15,9 @@ for _v in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
     os.environ.setdefault(_v, "1")
 
 import json
-import signal
-import subprocess
 import sys
 import tempfile
 import time
-from contextlib import contextmanager
 from pathlib import Path
 
 from flexsim.scenario.loading import prepare
@@ -28,38 +25,8 @@ from flexsim.scenario.runner import run_point, study_steps
 from flexsim.study import run_points, without_times
 
 ROOT = Path(__file__).resolve().parents[1]
-
-
-@contextmanager
-def dask_cluster(folder: Path, n_workers: int):
-    """`dask scheduler` and ``n_workers`` `dask worker` processes in ``folder``; the scheduler's address."""
-    from dask.distributed import Client
-
-    file = folder / "scheduler.json"
-    procs = []
-
-    def start(*args):
-        procs.append(subprocess.Popen([sys.executable, "-m", "dask", *args], cwd=folder, stdout=subprocess.DEVNULL,
-                                      stderr=subprocess.DEVNULL, start_new_session=True))
-
-    try:
-        start("scheduler", "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(file))
-        for _ in range(n_workers):
-            start("worker", "--scheduler-file", str(file), "--no-dashboard")
-        while not file.exists():
-            time.sleep(0.2)
-        with Client(scheduler_file=str(file), timeout=60) as client:
-            client.wait_for_workers(n_workers, timeout=120)
-            address = client.scheduler.address
-        yield address
-    finally:
-        for p in procs:
-            try:
-                os.killpg(p.pid, signal.SIGTERM)
-            except ProcessLookupError:
-                pass
-        for p in procs:
-            p.wait()
+sys.path.insert(0, str(ROOT / "tests"))
+from dask_cluster import dask_cluster  # noqa: E402  (the tests' cluster, started as a user starts one)
 
 
 def main():
@@ -85,7 +52,7 @@ def main():
     t = time.perf_counter()
     results["local"] = run_all(workers=workers)
     times["local"] = time.perf_counter() - t
-    with tempfile.TemporaryDirectory() as folder, dask_cluster(Path(folder), workers) as address:
+    with tempfile.TemporaryDirectory() as folder, dask_cluster(Path(folder), workers, nanny=True) as address:
         t = time.perf_counter()
         results["dask"] = run_all(scheduler=address)
         times["dask"] = time.perf_counter() - t

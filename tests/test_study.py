@@ -2,15 +2,14 @@
 processes and on a Dask cluster, failed points recorded, reports written."""
 
 import json
-import time
-from contextlib import contextmanager
-from pathlib import Path
 
 import pytest
 
 from flexsim.errors import SpecError
 from flexsim.scenario import run_scenario
 from flexsim.study import evaluate, without_times
+
+from dask_cluster import dask_cluster
 
 SCEN = """title = "Goland study"
 aircraft = "goland.toml"
@@ -80,57 +79,6 @@ def test_expressions():
 
 def _speeds(res):
     return [[e["speed_m_s"] for e in p["flutter"]] for p in res["study"][0]["points"]]
-
-
-@contextmanager
-def dask_cluster(folder: Path, n_workers: int = 2):
-    """A Dask scheduler and ``n_workers`` workers started as a user starts them (``dask scheduler``, ``dask
-    worker``: processes of their own, in ``folder``, not this one); their address. Every process is ended on
-    the way out, the test failed or not: the workers first, then the scheduler (ended together, a worker that
-    lost its scheduler while it closed on SIGTERM hung for the 10 s allowed in 5 of 9 tries, Dask 2026.11;
-    the workers first: 0 of 8). Started only when needed: an idle cluster takes 8 % of a core (heartbeats,
-    the workers' profilers)."""
-    import os
-    import signal
-    import subprocess
-    import sys
-
-    from dask.distributed import Client
-
-    folder.mkdir()
-    file = folder / "scheduler.json"
-    dask = [sys.executable, "-m", "dask", "scheduler"], [sys.executable, "-m", "dask", "worker"]
-    procs = []
-
-    def start(cmd):
-        procs.append(subprocess.Popen(cmd, cwd=folder, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL,
-                                      start_new_session=True))
-
-    try:
-        start(dask[0] + ["--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--scheduler-file", str(file)])
-        for _ in range(n_workers):  # each with the default threads (the cores), as `dask worker ADDRESS` has;
-            # no nanny: a process of its own that only watches its worker and restarts it
-            start(dask[1] + ["--scheduler-file", str(file), "--no-dashboard", "--no-nanny"])
-        deadline = time.monotonic() + 120
-        while not file.exists() and time.monotonic() < deadline:
-            time.sleep(0.2)
-        with Client(scheduler_file=str(file), timeout=60) as client:
-            client.wait_for_workers(n_workers, timeout=120)
-            address = client.scheduler.address
-        yield address
-    finally:
-        for group in (procs[1:], procs[:1]):  # the workers, then the scheduler
-            for p in group:
-                try:
-                    os.killpg(p.pid, signal.SIGTERM)
-                except ProcessLookupError:
-                    pass
-            for p in group:
-                try:
-                    p.wait(10)
-                except subprocess.TimeoutExpired:
-                    os.killpg(p.pid, signal.SIGKILL)
-                    p.wait()
 
 
 def test_local_processes_and_dask_agree(tmp_path, root, monkeypatch):
