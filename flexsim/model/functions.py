@@ -176,11 +176,10 @@ class ModelFunctions:
 
     def kinetic(self) -> ca.Function:
         """x -> (T, M(q) = d2T/dnu2), nu = [V, omega, qd]: CasADi's Hessian of T, or for a model with exact beams
-        ``kinetic_assembled`` (the same matrix up to
-        rounding, built in time linear in the elements; mass_matrix.assembled)."""
-        from .mass_matrix import assembled
-
-        if self._sym.mass_points is not None and assembled(self._structure):
+        (their mass points) ``kinetic_assembled`` (the same matrix up to rounding, built in time linear in the
+        elements; CasADi's Hessian costs the cube of them to build). The mode tracker's exact ties, which the
+        mass metric's rounding once decided, have a rule of their own (stability/tracking.py _canonical)."""
+        if self._sym.mass_points is not None:
             return self.kinetic_assembled()
 
         def make():

@@ -37,15 +37,6 @@ import casadi as ca
 import numpy as np
 
 
-def assembled(structure) -> bool:
-    """Whether the model of ``structure`` (an AircraftStructure) takes the assembled mass matrix: it has exact
-    beams. (Their Hessian of T costs O(n^3) to build; the mode tracker's exact ties, where the rounding of the
-    mass metric used to decide a pick, are decided by a rule of their own: stability/tracking.py _canonical.)"""
-    if structure is None:
-        return False
-    return any(not cs.part.linear_kinematics for cs in structure.components)
-
-
 @dataclass(frozen=True)
 class BeamChain:
     """What eq. (2) needs of one exact beam whose root is fixed on the body: its elements (strain_beam.StrainBeam),
