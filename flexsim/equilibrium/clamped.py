@@ -80,13 +80,14 @@ def clamped_equilibrium(model: Model, cond: Condition, u=None, tol: float = 1e-1
     # exact beams: the residual itself at xdot = xd (it is linear in xdot; as the free-flight trim takes it), not
     # E xd - f: E's symbolic jacobian through the beams' chains is the larger part of their dae function, and the
     # Newton step's jacobian comes from lin_states' blocks anyway. The rows solved (qd, lag) read none of xd's
-    # nonzero entries (R, Theta), so both give the same numbers
+    # nonzero entries (R, Theta), so both give the same numbers; the residual as built (functions.residual_as_built:
+    # the same numbers, without the merge of the whole graph, which a flutter sweep of the clamped wing never needs)
     direct = model.structure.nonlinear
     for it in range(max_iter + 1):
         xd = equilibrium_rates(model, x)
         with np.errstate(all="ignore"):  # overflow in a diverging iteration: the residual test says so
             if direct:
-                r = model.functions.dense("residual")(xd, x, u, w, p)[0].ravel()[rows]
+                r = model.functions.dense("residual_as_built")(xd, x, u, w, p)[0].ravel()[rows]
             else:
                 E, f = model.functions.dense("dae")(x, u, w, p)
                 r = (E @ xd - f.ravel())[rows]

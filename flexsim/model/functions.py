@@ -167,8 +167,18 @@ class ModelFunctions:
         strip's airspeed) and Hu = d quasi_steady / du (the control columns)."""
         def make():
             s = self._sym
-            a, qs = s.open_symbols, s.quasi_steady
-            G = -ca.substitute(ca.jacobian(s.residual_open, a), a, qs)
+            a = s.open_symbols
+            if s.graph.merges and forward_clear(s.graph.raw[0], a):
+                # without the whole graph's merge (symbols.Merged: 0.3 s of the 20-element exact Goland wing's p-k,
+                # which needs no other merged function): G by forward mode on the residual as built, H and Hu in
+                # reverse mode on the quasi-steady values merged alone; the same numbers as on the merged graph
+                # (forward mode differentiates a repeated subexpression into repeats of one derivative, and the
+                # quasi-steady values' merged graph is the same graph whether merged alone or with the rest;
+                # tests/test_exact_component.py compares them bit for bit)
+                r_open, qs = s.graph.raw[0], ca.cse(s.graph.raw[2])
+            else:
+                r_open, qs = s.residual_open, s.quasi_steady
+            G = -ca.substitute(ca.jacobian(r_open, a), a, qs)
             H = ca.jacobian(qs, s.x)
             return ca.Function("coupling", s.inputs, [G, H, s.transfer_inputs, ca.jacobian(qs, s.u)],
                                ["xdot", "x", "u", "w", "p"], ["G", "H", "T", "Hu"])
@@ -357,6 +367,19 @@ class ModelFunctions:
         """The model's symbols and expressions (symbols.py), for building other functions of the same model (the
         simulators' symbolic ODE)."""
         return self._sym
+
+
+def forward_clear(expr, wrt) -> bool:
+    """Whether CasADi's jacobian of ``expr`` in ``wrt`` is clearly taken in forward mode (its test on the colourings
+    of the sparsity, FunctionInternal::get_partition, block_jacobian.AD_WEIGHT; not within 10 % of its threshold):
+    then it gives the same numbers on a graph with repeated subexpressions as on the merged one."""
+    from .block_jacobian import AD_WEIGHT
+
+    if not (expr.numel() and wrt.numel()):
+        return False
+    sp = ca.jacobian_sparsity(expr, wrt)
+    forward, reverse = sp.uni_coloring(sp.T).size2(), sp.T.uni_coloring(sp).size2()
+    return 1.1 * AD_WEIGHT * forward < (1 - AD_WEIGHT) * reverse
 
 
 def _point_chains(structure, points: tuple):
