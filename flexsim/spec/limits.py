@@ -173,12 +173,13 @@ CROSSING_FRACTION = 0.25  # of an element's length: closer than this, two parts 
 def _check_crossing(c, where: str) -> None:
     """A curved exact beam must not cross or touch itself unloaded (an initial curvature winding it around
     more than once): SpecError naming where."""
-    from ..structure.crossing import closest_approach
     from ..structure.strain_beam import StrainBeam
 
     beam = StrainBeam.of(c)
     if not beam.curved:
         return
+    from ..structure.crossing import closest_approach  # (scipy.spatial: 0.1-0.2 s to import, for curved beams only)
+
     within = CROSSING_FRACTION * c.length / c.n_elements
     hit = closest_approach(beam, within)
     if hit is not None:
