@@ -1,6 +1,7 @@
 """The cheaper builds of exact-beam models give the same numbers (issue 23 items 1-2): the clamped equilibrium's
 residual taken directly is E xd - f on the rows it solves, bit for bit (its equilibrium rates are zero in every
-entry those rows read); the constants of the mass integrals made from their nonzeros are ca.sparsify's; the
+entry those rows read); the aerodynamic coupling and the residual without the whole graph's merge are the merged
+graph's, bit for bit; the constants of the mass integrals made from their nonzeros are ca.sparsify's; the
 integrals over the columns that move the points equal the ones over every column; a component's StrainBeam is
 made once and shared read-only."""
 
@@ -35,6 +36,46 @@ def test_the_clamped_residual_is_e_xd_minus_f_on_the_solved_rows(root):
     direct = m.functions.dense("residual")(xd, x, u, w, p)[0].ravel()
     assert np.abs(direct[rows]).max() > 1.0  # not an equilibrium: every row has its loads
     assert np.array_equal(direct[rows], (E @ xd - f.ravel())[rows])
+
+
+def _bent_state(m, seed: int):
+    """A bent, moving state of a clamped model at incidence, with its rates, winds and parameters."""
+    lay = m.layout
+    rng = np.random.default_rng(seed)
+    x = np.zeros(lay.n)
+    x[lay.groups["q"]] = 0.05 * rng.standard_normal(lay.groups["q"].size)
+    x[lay.groups["qd"]] = 0.3 * rng.standard_normal(lay.groups["qd"].size)
+    x[lay.groups["V"]] = [24.9, 0.0, 2.2]
+    x[lay.index("theta")] = 0.088
+    xd = 0.1 * rng.standard_normal(lay.n)
+    w = 0.5 * rng.standard_normal(m.n_wind)
+    return xd, x, np.zeros(len(m.controls)), w, m.parameters([0.0889, 1.0, 9.81, 1.0])
+
+
+def test_the_coupling_without_the_merged_graph_is_the_merged_ones_bit_for_bit(root):
+    """HALE wing, 6 elements, quasi-steady, bent and moving states with winds: functions.coupling (for exact beams:
+    G by forward mode on the residual as built, H and Hu on the quasi-steady values merged alone, the whole graph
+    never merged) gives the arrays of the coupling on the merged graph (symbols.Merged) bit for bit; so does the
+    residual as built (the clamped equilibrium's) the merged residual."""
+    spec = flexsim.load_aircraft(root / "aircraft" / "hale_wing.toml", {"component.wing.n_elements": 6})
+    m = flexsim.build_model(spec, "qs")
+    s = m.functions.symbols()
+    assert s.graph.merges
+    states = [_bent_state(m, seed) for seed in range(3)]
+    coupling = m.functions.dense("coupling")
+    as_built = m.functions.dense("residual_as_built")
+    new = [coupling(*args) for args in states]
+    raw = [as_built(*args)[0] for args in states]
+    assert s.graph._merged is None  # neither made the whole graph's merge
+    a, qs = s.open_symbols, s.quasi_steady
+    merged = ca.Function("coupling_merged", s.inputs, [-ca.substitute(ca.jacobian(s.residual_open, a), a, qs),
+                                                       ca.jacobian(qs, s.x), s.transfer_inputs, ca.jacobian(qs, s.u)])
+    residual = ca.Function("residual_merged", s.inputs, [s.residual])
+    for args, got, r in zip(states, new, raw):
+        ref = [np.array(o) for o in merged(*args)]
+        assert all(np.array_equal(g, e) for g, e in zip(got, ref))
+        assert np.abs(ref[0]).max() > 1.0 and np.abs(ref[1]).max() > 0.1  # loads and kinematics in every array
+        assert np.array_equal(r, np.array(residual(*args)))
 
 
 def test_mass_constants_from_their_nonzeros_are_sparsified_dense_ones():
