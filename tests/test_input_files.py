@@ -266,6 +266,16 @@ def test_a_full_circle_is_refused_naming_the_curvature():
                                                                    1 / 12.5 for j in (1, 2)}})
 
 
+def test_a_straight_exact_beam_is_checked_without_the_crossing_search():
+    """The crossing check (scipy.spatial's k-d tree, 0.1-0.2 s to import) is for curved beams only: loading Goland's
+    wing as a straight 20-element exact beam, in a fresh process, imports no scipy.spatial."""
+    code = ("import sys, flexsim; flexsim.load_aircraft(sys.argv[1], {'component.wing.beam': 'exact', "
+            "'component.wing.n_elements': 20}); print('scipy.spatial' in sys.modules)")
+    out = subprocess.run([sys.executable, "-c", code, str(ROOT / "aircraft" / "goland_wing.toml")], cwd=ROOT,
+                         capture_output=True, text=True, check=True).stdout
+    assert out.strip() == "False"
+
+
 def test_the_states_limit_refuses_before_building():
     """50 exact components of 200 elements (61,612 states): refused from the file's counts in well under a second
     (each component takes seconds to build)."""
