@@ -80,8 +80,9 @@ def clamped_equilibrium(model: Model, cond: Condition, u=None, tol: float = 1e-1
     # exact beams: the residual itself at xdot = xd (it is linear in xdot; as the free-flight trim takes it), not
     # E xd - f: E's symbolic jacobian through the beams' chains is the larger part of their dae function, and the
     # Newton step's jacobian comes from lin_states' blocks anyway. The rows solved (qd, lag) read none of xd's
-    # nonzero entries (R, Theta), so both give the same numbers; the residual as built (functions.residual_as_built:
-    # the same numbers, without the merge of the whole graph, which a flutter sweep of the clamped wing never needs)
+    # nonzero entries (R, Theta), so both give the same numbers. It is the residual as built that is evaluated
+    # (functions.residual_as_built: the same numbers without the merge of the whole graph, which a flutter sweep of
+    # a clamped wing needs for nothing else)
     direct = model.structure.nonlinear
     for it in range(max_iter + 1):
         xd = equilibrium_rates(model, x)

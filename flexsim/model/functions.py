@@ -174,7 +174,7 @@ class ModelFunctions:
                 # reverse mode on the quasi-steady values merged alone; the same numbers as on the merged graph
                 # (forward mode differentiates a repeated subexpression into repeats of one derivative, and the
                 # quasi-steady values' merged graph is the same graph whether merged alone or with the rest;
-                # tests/test_exact_component.py compares them bit for bit)
+                # tests/test_exact_build.py compares them bit for bit)
                 r_open, qs = s.graph.raw[0], ca.cse(s.graph.raw[2])
             else:
                 r_open, qs = s.residual_open, s.quasi_steady
