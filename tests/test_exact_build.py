@@ -66,7 +66,7 @@ def test_the_coupling_without_the_merged_graph_is_the_merged_ones_bit_for_bit(ro
     as_built = m.functions.dense("residual_as_built")
     new = [coupling(*args) for args in states]
     raw = [as_built(*args)[0] for args in states]
-    assert s.graph._merged is None  # neither made the whole graph's merge
+    assert not s.graph.made  # neither made the whole graph's merge
     a, qs = s.open_symbols, s.quasi_steady
     merged = ca.Function("coupling_merged", s.inputs, [-ca.substitute(ca.jacobian(s.residual_open, a), a, qs),
                                                        ca.jacobian(qs, s.x), s.transfer_inputs, ca.jacobian(qs, s.u)])
@@ -76,6 +76,12 @@ def test_the_coupling_without_the_merged_graph_is_the_merged_ones_bit_for_bit(ro
         assert all(np.array_equal(g, e) for g, e in zip(got, ref))
         assert np.abs(ref[0]).max() > 1.0 and np.abs(ref[1]).max() > 0.1  # loads and kinematics in every array
         assert np.array_equal(r, np.array(residual(*args)))
+    # a model whose merge is made already (a run that also marches) takes the merged graph: the same numbers
+    m2 = flexsim.build_model(spec, "qs")
+    m2.functions.dense("residual")
+    assert m2.functions.symbols().graph.made
+    for args, got in zip(states, new):
+        assert all(np.array_equal(g, e) for g, e in zip(got, m2.functions.dense("coupling")(*args)))
 
 
 def test_mass_constants_from_their_nonzeros_are_sparsified_dense_ones():

@@ -168,13 +168,14 @@ class ModelFunctions:
         def make():
             s = self._sym
             a = s.open_symbols
-            if s.graph.merges and forward_clear(s.graph.raw[0], a):
+            if not s.graph.made and forward_clear(s.graph.raw[0], a):
                 # without the whole graph's merge (symbols.Merged: 0.3 s of the 20-element exact Goland wing's p-k,
                 # which needs no other merged function): G by forward mode on the residual as built, H and Hu in
                 # reverse mode on the quasi-steady values merged alone; the same numbers as on the merged graph
                 # (forward mode differentiates a repeated subexpression into repeats of one derivative, and the
                 # quasi-steady values' merged graph is the same graph whether merged alone or with the rest;
-                # tests/test_exact_build.py compares them bit for bit)
+                # tests/test_exact_build.py compares them bit for bit). Where the merge is made already (a run that
+                # also marches or takes output jacobians), the merged graph: the same numbers, 0.1 s cheaper
                 r_open, qs = s.graph.raw[0], ca.cse(s.graph.raw[2])
             else:
                 r_open, qs = s.residual_open, s.quasi_steady

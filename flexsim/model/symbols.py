@@ -30,6 +30,11 @@ class Merged:
         self._merged = None if merge else self.raw
 
     @property
+    def made(self) -> bool:
+        """Whether ``merged`` has been made (or needs no merge)."""
+        return self._merged is not None
+
+    @property
     def merged(self) -> tuple:
         if self._merged is None:
             self._merged = tuple(ca.cse(list(self.raw)))
