@@ -178,6 +178,73 @@ def _refined(B: np.ndarray, slack: np.ndarray, normB: np.ndarray
     return c2, R2, usable
 
 
+def _refined_one(B: np.ndarray, j: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Gershgorin discs of S B S^-1 for each B (m, n, n), S = (I + e_j v^T)(I - u e_j^T): the first-order similarity
+    of ``_refined`` for the followed root's column j and row j only (Wilkinson 1965, ch. 2 sec. 2.6 ff.): u_k =
+    B_kj / (B_jj - B_kk) (k != j) makes column j of C = T^-1 B T, T = I + u e_j^T, of second order, and v_l = C_jl /
+    (C_jj - C_ll) then row j of S B S^-1; T^-1 = I - u e_j^T exactly (u_j = 0), so S is a similarity for the
+    floating-point u and v as they are, and every entry of S B S^-1 is B's plus rank-one terms: two matrix-vector
+    products (B u, v^T B) instead of ``_refined``'s n x n products and solve. Entries |u_k|, |v_l| > Z_ENTRY (pairs
+    too close for first order) are 0 (no cancellation there). Rows k != j: centre C_kk - C_kj v_k, radius bounded by
+    B's row sum less |B_kj| plus |u_k| (row j's sum) plus |C_kj| (1 + ||v||_1) (their entries B_kl - u_k B_jl -
+    C_kj v_l); row j: its computed entries. Every computed entry's rounding is added to the radii (gamma_p = 4 (p +
+    2) u per p-term complex sum, as ``_discs``), and B's own allowance (slack, the rounding of Y A X and of the
+    inverse) carried by ||S||_inf ||S^-1||_inf <= (1 + ||v||_1)^2 (1 + ||u||_inf)^2. Returns (centres, radii) (m, n)."""
+    m, n, _ = B.shape
+    rows = np.arange(m)
+    d = np.diagonal(B, axis1=1, axis2=2)
+    bjj = d[rows, j]
+    col, row = B[rows, :, j], B[rows, j, :]  # column j and row j of each B (copies)
+    aB = np.abs(B)
+    g = 4 * (2 * n + 10) * U  # one generous gamma for every computed entry below (sums of at most 2 n + 8 terms)
+    with np.errstate(all="ignore"):
+        u = col / (bjj[:, None] - d)
+        u[rows, j] = 0.0
+        np.copyto(u, 0.0, where=~(np.abs(u) <= Z_ENTRY))  # NaN and inf too
+        au = np.abs(u)
+        Bu = np.einsum("mkl,ml->mk", B, u)
+        aBu = np.einsum("mkl,ml->mk", aB, au)
+        beta = Bu[rows, j]
+        Cjj = bjj + beta
+        e_C = g * (np.abs(bjj) + aBu[rows, j])
+        Ccol = col + Bu - u * Cjj[:, None]  # C_kj (k != j); at k = j it is Cjj
+        Ccol[rows, j] = Cjj
+        e_col = g * (np.abs(col) + aBu + 2 * au * (np.abs(bjj) + aBu[rows, j])[:, None])
+        Cd = d - u * row  # C_ll (l != j)
+        v = row / (Cjj[:, None] - Cd)
+        v[rows, j] = 0.0
+        np.copyto(v, 0.0, where=~(np.abs(v) <= Z_ENTRY))
+        av = np.abs(v)
+        vB = np.einsum("mk,mkl->ml", v, B)
+        avB = np.einsum("mk,mkl->ml", av, aB)
+        vu = np.einsum("mk,mk->m", v, u)
+        avu = np.einsum("mk,mk->m", av, au)
+        Ccol_off = Ccol.copy()
+        Ccol_off[rows, j] = 0.0
+        gam = np.einsum("mk,mk->m", v, Ccol_off)  # sum over k != j of v_k C_kj (v_j = 0)
+        e_gam = (av * e_col).sum(axis=1) + g * (av * np.abs(Ccol_off)).sum(axis=1)
+        cj2 = Cjj + gam
+        Rowj = row + vB - vu[:, None] * row - v * cj2[:, None]  # row j of S B S^-1 (l != j)
+        Rowj[rows, j] = 0.0
+        e_row = (g * (np.abs(row) * (1 + avu[:, None]) + avB + av * (np.abs(Cjj) + np.abs(gam))[:, None])
+                 + np.abs(row) * (g * avu)[:, None] + av * (e_C + e_gam)[:, None])
+        e_row[rows, j] = 0.0
+        off = aB.sum(axis=2) - np.abs(d)  # B's off-diagonal row sums (computed; widened by g below)
+        v1 = av.sum(axis=1)
+        centres = d - u * row - Ccol * v
+        acol = np.abs(Ccol)
+        radii = ((off - np.abs(col)) + au * off[rows, j][:, None] + acol * (1 + v1[:, None])
+                 + g * (aB.sum(axis=2) + au * aB[rows, j].sum(axis=1)[:, None] + acol * (1 + v1[:, None]))
+                 + e_col * (1 + v1[:, None]) + g * (np.abs(d) + au * np.abs(row) + acol * av) + av * e_col)
+        centres[rows, j] = cj2
+        radii[rows, j] = (np.abs(Rowj).sum(axis=1) * (1 + g) + e_row.sum(axis=1) + e_C + e_gam
+                          + g * np.abs(cj2))
+        kappa = (1 + v1) ** 2 * (1 + au.max(axis=1)) ** 2 * (1 + g)
+        radii = radii + (kappa * slack.max(axis=1))[:, None]
+    radii = np.where(np.isfinite(radii), radii, np.inf)
+    return centres, radii
+
+
 def _certify(c: np.ndarray, R: np.ndarray, j: np.ndarray, lam: np.ndarray, x: np.ndarray, p_ref: np.ndarray,
              v_ref: np.ndarray, W, osc: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """For discs (c, R) (m, n) and the roots found from column j (lam (m,), unit x (m, n)): (certified, root,
@@ -280,6 +347,12 @@ def follow(A: np.ndarray, bases: Bases, idx: np.ndarray, p_ref: np.ndarray, v_re
     B, c, R, slack, normB = _discs(A, bases, idx)
     iso = _isolated(c, R, j)
     again = np.flatnonzero(~iso)
+    if again.size:  # the followed root's row and column refined first (O(n^2)), the whole similarity where not enough
+        c1, R1 = _refined_one(B[again], j[again], slack[again])
+        iso1 = _isolated(c1, R1, j[again])
+        sel = again[iso1]
+        c[sel], R[sel], iso[sel] = c1[iso1], R1[iso1], True
+        again = again[~iso1]
     if again.size:
         c2, R2, usable = _refined(B if again.size == m else B[again], slack[again], normB[again])
         sel = again[usable]
