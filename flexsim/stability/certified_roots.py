@@ -55,7 +55,14 @@ class Bases:
     """Per problem (mode) an eigenbasis of its last full eigenproblem: X (m, n, n) its eigenvectors (columns),
     Y (m, n, n) the computed inverse, g (m,) the bound ||Y X - I||_inf, j (m,) the column of the followed root,
     D (m, n) the balancing scales of that problem's matrix (the iteration runs on D^-1 A D), known (m,) whether
-    the problem has one yet; aY (m, n, n) |Y| and aX (m, n) the row sums of |X| (the rounding bounds' factors)."""
+    the problem has one yet; aY (m, n, n) |Y| and aX (m, n) the row sums of |X| (the rounding bounds' factors);
+    pos (m, n) the column of X that holds each column of the eigenvectors given to ``set``.
+
+    A basis closed under conjugation (a real matrix's, as LAPACK returns it: ``_pairs``) is kept ordered as
+    [F, conj F, R] (its pairs' first vectors, their conjugates, the real vectors) and also in its real form
+    (real (m,), npair (m,) the columns of F): Xr = [Re F, Im F, R], so X = Xr U exactly (U = [[I, I, 0], [i I,
+    -i I, 0], [0, 0, I]]); Yr its computed inverse and Y = U^-1 Yr (exactly: halves and i); aYr = |Yr|, aXw (m, n)
+    the row sums of |Xr| |U|."""
 
     X: np.ndarray
     Y: np.ndarray
@@ -66,25 +73,48 @@ class Bases:
     aY: np.ndarray
     aX: np.ndarray
     stale: bool = False  # the bases of an earlier speed certified fewer than half its roots (pk.solve_modes)
+    pos: np.ndarray | None = None
+    real: np.ndarray | None = None
+    npair: np.ndarray | None = None
+    Xr: np.ndarray | None = None
+    Yr: np.ndarray | None = None
+    aYr: np.ndarray | None = None
+    aXw: np.ndarray | None = None
 
     @classmethod
     def empty(cls, m: int, n: int) -> "Bases | None":
         """Room for m problems of size n, or None if it would take more than MAX_BYTES."""
-        if 40.0 * m * n * n > MAX_BYTES:
+        if 64.0 * m * n * n > MAX_BYTES:
             return None
         return cls(np.zeros((m, n, n), complex), np.zeros((m, n, n), complex), np.ones(m), np.zeros(m, int),
-                   np.ones((m, n)), np.zeros(m, bool), np.zeros((m, n, n)), np.zeros((m, n)))
+                   np.ones((m, n)), np.zeros(m, bool), np.zeros((m, n, n)), np.zeros((m, n)), False,
+                   np.tile(np.arange(n), (m, 1)), np.zeros(m, bool), np.zeros(m, int), np.zeros((m, n, n)),
+                   np.zeros((m, n, n)), np.zeros((m, n, n)), np.zeros((m, n)))
 
     def set(self, idx: np.ndarray, vectors: np.ndarray, j: np.ndarray, A: np.ndarray | None = None) -> None:
         """The eigenvectors (len(idx), n, n) of problems idx, the followed root's column j of each, and their
         matrices A (for the balancing; None: none)."""
-        n = vectors.shape[1]
+        k, n = len(idx), vectors.shape[1]
         if A is not None:  # LAPACK's balancing (gebal, scaling only: powers of 2, exact), as eig's own
             self.D[idx] = [sla.matrix_balance(a, permute=False, separate=True)[1][0] for a in A]
         else:
             self.D[idx] = 1.0
+        form = _pairs(vectors) if self.real is not None else None
+        pos = np.tile(np.arange(n), (k, 1))
         try:
-            Y = np.linalg.inv(vectors)
+            if form is not None:
+                order, npair = form
+                vectors = np.take_along_axis(vectors, order[:, None, :], 2)
+                np.put_along_axis(pos, order, np.arange(n)[None, :], 1)
+                Xr = vectors.real.copy()
+                Yr = np.empty((k, n, n))
+                Y = np.empty((k, n, n), complex)
+                for i, p in enumerate(npair):
+                    Xr[i, :, p:2 * p] = vectors[i, :, :p].imag
+                    Yr[i] = np.linalg.inv(Xr[i])
+                    Y[i] = _rows(Yr[i], p)
+            else:
+                Y = np.linalg.inv(vectors)
         except np.linalg.LinAlgError:  # a defective basis: these problems keep no basis (full eigenproblems)
             self.known[idx] = False
             return
@@ -92,15 +122,87 @@ class Bases:
         G = np.abs(Y @ vectors - np.eye(n)).sum(axis=2).max(axis=1)
         G = G + 4 * (n + 2) * U * (aY @ aX).sum(axis=2).max(axis=1)
         good = np.isfinite(G) & (G < 0.5)
+        j = pos[np.arange(k), j]
         self.X[idx], self.Y[idx], self.g[idx], self.j[idx], self.known[idx] = vectors, Y, G, j, good
         self.aY[idx], self.aX[idx] = aY, aX.sum(axis=2)
+        if self.real is not None:
+            self.pos[idx], self.real[idx] = pos, form is not None
+            if form is not None:
+                w = np.ones((k, n))
+                for i, p in enumerate(npair):
+                    w[i, :2 * p] = 2.0
+                self.npair[idx], self.Xr[idx], self.Yr[idx], self.aYr[idx] = npair, Xr, Yr, np.abs(Yr)
+                self.aXw[idx] = np.einsum("mik,mk->mi", np.abs(Xr), w)
 
     def share(self, idx: np.ndarray, source: np.ndarray, j: np.ndarray) -> None:
         """Problems idx take the bases of problems ``source`` (their eigenvectors, inverse, bound and scales, as
-        they are: any basis is one for the discs), each followed from its column j."""
+        they are: any basis is one for the discs), each followed from its column j (of the eigenvectors given to
+        ``set``)."""
         self.X[idx], self.Y[idx], self.g[idx] = self.X[source], self.Y[source], self.g[source]
-        self.D[idx], self.known[idx], self.j[idx] = self.D[source], self.known[source], j
+        self.D[idx], self.known[idx] = self.D[source], self.known[source]
+        self.j[idx] = j if self.pos is None else self.pos[source, j]
         self.aY[idx], self.aX[idx] = self.aY[source], self.aX[source]
+        if self.real is not None:
+            for f in ("pos", "real", "npair", "Xr", "Yr", "aYr", "aXw"):
+                getattr(self, f)[idx] = getattr(self, f)[source]
+
+
+def _pairs(V: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The conjugate pairs of the columns of each V (m, n, n), as LAPACK's real eigensolver returns them (a real
+    column, or a column followed by its exact conjugate): (order (m, n): the columns as [firsts, their conjugates,
+    reals], npair (m,)), or None if a V is not of that form."""
+    m, n, _ = V.shape
+    isreal = ~(V.imag != 0).any(axis=1)  # (m, n)
+    nxt = np.zeros((m, n), bool)
+    nxt[:, :-1] = (V[:, :, 1:] == V[:, :, :-1].conj()).all(axis=1)
+    order, npair = np.empty((m, n), int), np.empty(m, int)
+    for i in range(m):
+        firsts, reals, k = [], [], 0
+        while k < n:
+            if isreal[i, k]:
+                reals.append(k)
+                k += 1
+            elif k + 1 < n and nxt[i, k]:
+                firsts.append(k)
+                k += 2
+            else:
+                return None
+        f = np.array(firsts, int)
+        order[i] = np.concatenate([f, f + 1, np.array(reals, int)])
+        npair[i] = f.size
+    return order, npair
+
+
+def _rows(M: np.ndarray, p: int) -> np.ndarray:
+    """U^-1 M (M real (n, k), p pairs; ``Bases``): rows [(M_f - i M_s) / 2, (M_f + i M_s) / 2, M_r] (exact)."""
+    out = np.empty(M.shape, complex)
+    out.real[:p] = out.real[p:2 * p] = 0.5 * M[:p]
+    out.imag[:p] = -0.5 * M[p:2 * p]
+    out.imag[p:2 * p] = 0.5 * M[p:2 * p]
+    out.real[2 * p:], out.imag[2 * p:] = M[2 * p:], 0.0
+    return out
+
+
+def _similar(Br: np.ndarray, p: int, out: np.ndarray) -> None:
+    """U^-1 Br U (Br real (n, n), p pairs; ``Bases``) into out (n, n) complex, in real arithmetic on Br's blocks:
+    rows f of 2 U^-1 Br U are [(P_f + Q_s) + i (P_s - Q_f), (P_f - Q_s) - i (P_s + Q_f), P_r - i Q_r] (P, Q, S Br's
+    rows f, s, r; column blocks f, s, r), rows s their conjugates with the blocks f and s exchanged, rows r [S_f + i
+    S_s, S_f - i S_s, S_r]: one rounding per part of each sum (halving is exact)."""
+    f, s_, r = slice(0, p), slice(p, 2 * p), slice(2 * p, None)
+    P, Q, S = Br[f], Br[s_], Br[r]
+    h = 0.5
+    re, im = out.real, out.imag
+    re[f, f] = h * (P[:, f] + Q[:, s_])
+    im[f, f] = h * (P[:, s_] - Q[:, f])
+    re[f, s_] = h * (P[:, f] - Q[:, s_])
+    im[f, s_] = -h * (P[:, s_] + Q[:, f])
+    re[f, r], im[f, r] = h * P[:, r], -h * Q[:, r]
+    re[s_, s_], im[s_, s_] = re[f, f], -im[f, f]
+    re[s_, f], im[s_, f] = re[f, s_], -im[f, s_]
+    re[s_, r], im[s_, r] = re[f, r], -im[f, r]
+    re[r, f], im[r, f] = S[:, f], S[:, s_]
+    re[r, s_], im[r, s_] = S[:, f], -S[:, s_]
+    re[r, r], im[r, r] = S[:, r], 0.0
 
 
 @dataclass
@@ -123,7 +225,20 @@ def _discs(A: np.ndarray, bases: Bases, idx: np.ndarray) -> tuple[np.ndarray, np
     m, n, _ = A.shape
     B = np.empty((m, n, n), complex)
     chain = np.empty((m, n))
-    for i, b in enumerate(idx):  # A X as one real product on X's real view (= A X.real + i A X.imag)
+    real = np.zeros(m, bool) if bases.real is None else bases.real[idx]
+    for i in np.flatnonzero(real):  # the real form: Br = Yr A Xr (two real products), B = U^-1 Br U (``Bases``)
+        b, p = idx[i], bases.npair[idx[i]]
+        Br = bases.Yr[b] @ (A[i] @ bases.Xr[b])
+        _similar(Br, p, B[i])
+        # the rounding of Br carried by U^-1 .. U (the row sums of |U^-1| |Yr| |A| |Xr| |U|: |U| 1 in aXw, |U^-1|
+        # halves the two rows of a pair), and _similar's one rounding per part (u per part of each term's
+        # |P| + |Q|: at most 4 u of the two rows' sums of |Br|), as part of the chain (slack below)
+        ch = np.einsum("ik,k->i", bases.aYr[b], np.einsum("ik,k->i", np.abs(A[i]), bases.aXw[b]))
+        ch = ch + np.abs(Br).sum(axis=1) / (2 * (n + 2))  # (slack's 2 * 4 (n + 2) u: 4 u of the sums)
+        chain[i, 2 * p:] = ch[2 * p:]
+        chain[i, :p] = chain[i, p:2 * p] = 0.5 * (ch[:p] + ch[p:2 * p])
+    for i in np.flatnonzero(~real):  # A X as one real product on X's real view (= A X.real + i A X.imag)
+        b = idx[i]
         np.matmul(bases.Y[b], (A[i] @ bases.X[b].view(float)).view(complex), out=B[i])
         chain[i] = np.einsum("ik,k->i", bases.aY[b], np.einsum("ik,k->i", np.abs(A[i]), bases.aX[b]))
     absB = np.abs(B)
