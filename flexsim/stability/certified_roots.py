@@ -216,19 +216,21 @@ class Followed:
     wmax: np.ndarray
 
 
-def _discs(A: np.ndarray, bases: Bases, idx: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                                                                  np.ndarray]:
+def _discs(A: np.ndarray, bases: Bases, idx: np.ndarray) -> tuple:
     """B = Y A X (m, n, n) for each A (m, n, n) and the basis of its problem idx (m,), the centres (m, n) and radii
     (m, n) of Gershgorin discs that hold the eigenvalues of each A, the part of the radii that bounds the rounding
-    errors (m, n) (module docstring) and ||B||_inf (m,). One problem at a time, on the bases where they are (a
+    errors (m, n) (module docstring), ||B||_inf (m,) and the real forms Br (m, n, n) where the basis has one
+    (None if none has; ``Bases``). One problem at a time, on the bases where they are (a
     stack of them taken out first is a copy of each: the same products, 10-20 % less CPU at n = 80, m = 8-40)."""
     m, n, _ = A.shape
     B = np.empty((m, n, n), complex)
     chain = np.empty((m, n))
     real = np.zeros(m, bool) if bases.real is None else bases.real[idx]
+    Brs = np.empty((m, n, n)) if real.any() else None
     for i in np.flatnonzero(real):  # the real form: Br = Yr A Xr (two real products), B = U^-1 Br U (``Bases``)
         b, p = idx[i], bases.npair[idx[i]]
-        Br = bases.Yr[b] @ (A[i] @ bases.Xr[b])
+        Br = Brs[i]
+        np.matmul(bases.Yr[b], A[i] @ bases.Xr[b], out=Br)
         _similar(Br, p, B[i])
         # the rounding of Br carried by U^-1 .. U (the row sums of |U^-1| |Yr| |A| |Xr| |U|: |U| 1 in aXw, |U^-1|
         # halves the two rows of a pair), and _similar's one rounding per part (u per part of each term's
@@ -247,17 +249,19 @@ def _discs(A: np.ndarray, bases: Bases, idx: np.ndarray) -> tuple[np.ndarray, np
     norm = rows.max(axis=1)
     g = bases.g[idx]
     slack = 2 * 4 * (n + 2) * U * chain + (g / (1 - g) * norm)[:, None]
-    return B, c, rows - np.abs(c) + slack, slack, norm
+    return B, c, rows - np.abs(c) + slack, slack, norm, Brs
 
 
-def _refined(B: np.ndarray, slack: np.ndarray, normB: np.ndarray
+def _refined(B: np.ndarray, slack: np.ndarray, normB: np.ndarray, Br: np.ndarray | None = None,
+             real: np.ndarray | None = None, npair: np.ndarray | None = None
              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Gershgorin discs of T^-1 B T, T = I + Z with Z_kl = B_kl / (B_ll - B_kk) (k != l; 0 where |Z_kl| > Z_ENTRY and in a row whose
     sum still reaches 1/2: pairs too close to separate at first order): B's eigenvectors to first
     order (Wilkinson, The Algebraic Eigenvalue Problem, 1965, ch. 2 sec. 2.6 ff.), so that the off-diagonal part
     is of second order; where ||Z||_inf < 1/2 (then ||T||_inf ||T^-1||_inf <= 3, which bounds how B's rounding
     allowance and the solve's own rounding, 16 n u ||T||_inf ||T^-1||_inf ||B||_inf, carry over): (centres,
-    radii, usable) for each B; normB (m,) = ||B||_inf (``_discs``)."""
+    radii, usable) for each B; normB (m,) = ||B||_inf (``_discs``); Br, real, npair: the real forms of the B where
+    real (m,) (``_discs``, ``Bases``), refined in that form (``_refined_real``)."""
     m, n, _ = B.shape
     c = np.diagonal(B, axis1=1, axis2=2)
     diag = np.arange(n)
@@ -278,6 +282,15 @@ def _refined(B: np.ndarray, slack: np.ndarray, normB: np.ndarray
         zn = np.where(rows, sums, 0.0).max(axis=1)  # the row sums once the rows kept first order are zeroed
     usable = np.isfinite(zn) & (zn < 0.5) & rows.any(axis=1)
     c2, R2 = np.zeros((m, n), complex), np.full((m, n), np.inf)
+    if real is not None and (usable & real).any():  # in the real form where the basis has one
+        for p in np.unique(npair[usable & real]):
+            sel = np.flatnonzero(usable & real & (npair == p))
+            c2[sel], R2[sel], ok = _refined_real(Z[sel], Br[sel], p, slack[sel])
+            usable[sel] = ok
+        usable_c = usable & ~real
+    else:
+        usable_c = usable
+    usable, done = usable_c, usable
     if usable.any():
         every = usable.all()
         T = Z if every else Z[usable]
@@ -285,12 +298,60 @@ def _refined(B: np.ndarray, slack: np.ndarray, normB: np.ndarray
         try:
             B2 = np.linalg.solve(T, (B if every else B[usable]) @ T)
         except np.linalg.LinAlgError:
-            return c2, R2, np.zeros(m, bool)
+            return c2, R2, done & ~usable
         d2 = np.diagonal(B2, axis1=1, axis2=2)
         c2[usable] = d2
         R2[usable] = (np.abs(B2).sum(axis=2) - np.abs(d2) + 3 * slack[usable].max(axis=1, keepdims=True)
                       + (48 * n * U * normB[usable])[:, None])
-    return c2, R2, usable
+    return c2, R2, done
+
+
+def _refined_real(Z: np.ndarray, Br: np.ndarray, p: int, slack: np.ndarray
+                  ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``_refined``'s similarity in the bases' real form (p pairs; ``Bases``): Zr = Re(U Z U^-1) (real where Z is
+    closed under conjugation, as B is), Tr = I + Zr, B2 = U^-1 Tr^-1 Br Tr U, three real n x n operations instead
+    of complex ones. It is the similarity T' = U^-1 Tr U = I + Z' of B = U^-1 Br U for the Zr as computed, Z' =
+    U^-1 Zr U (``_similar``), so ||Z'||_inf (with 4 u of its row sums for its rounding) must be < 1/2 (then
+    ||T'||_inf ||T'^-1||_inf <= 3 carries B's allowance, slack); the real solve's own rounding is taken as
+    ``_refined``'s, 16 n u ||Tr||_inf ||Tr^-1||_inf ||Br||_inf, ||Tr^-1|| <= 1 / (1 - ||Zr||), carried by U^-1 .. U
+    (||U^-1||_inf ||U||_inf = 2), and _similar's rounding of B2 (u per part: 4 u of the rows of |B2r| of a pair).
+    Z (k, n, n) complex (masked), Br (k, n, n); (centres, radii, usable) (k, n), (k, n), (k,)."""
+    k, n, _ = Z.shape
+    f, s_, r = slice(0, p), slice(p, 2 * p), slice(2 * p, None)
+    M = np.empty_like(Z)
+    M[:, f], M[:, s_], M[:, r] = Z[:, f] + Z[:, s_], 1j * (Z[:, f] - Z[:, s_]), Z[:, r]
+    N = np.empty_like(Z)
+    N[:, :, f] = 0.5 * (M[:, :, f] + M[:, :, s_])
+    N[:, :, s_] = 0.5j * (M[:, :, s_] - M[:, :, f])
+    N[:, :, r] = M[:, :, r]
+    Zr = N.real.copy()
+    Zc = np.empty_like(Z)
+    for i in range(k):
+        _similar(Zr[i], p, Zc[i])
+    zc = np.abs(Zc).sum(axis=2).max(axis=1) * (1 + 8 * U)
+    zr = np.abs(Zr).sum(axis=2).max(axis=1)
+    ok = np.isfinite(zc) & (zc < 0.5) & (zr < 1)
+    c2, R2 = np.zeros((k, n), complex), np.full((k, n), np.inf)
+    if not ok.any():
+        return c2, R2, ok
+    T = Zr[ok]
+    T[:, np.arange(n), np.arange(n)] += 1.0
+    try:
+        B2r = np.linalg.solve(T, Br[ok] @ T)
+    except np.linalg.LinAlgError:
+        return c2, R2, np.zeros(k, bool)
+    B2 = np.empty(B2r.shape, complex)
+    for i in range(B2r.shape[0]):
+        _similar(B2r[i], p, B2[i])
+    d2 = np.diagonal(B2, axis1=1, axis2=2)
+    rowsr = np.abs(B2r).sum(axis=2)
+    pair_rows = np.concatenate([rowsr[:, f] + rowsr[:, s_]] * 2 + [rowsr[:, r]], axis=1)
+    normBr = np.abs(Br[ok]).sum(axis=2).max(axis=1)
+    solve = 2 * 16 * n * U * (1 + zr[ok]) / (1 - zr[ok]) * normBr
+    c2[ok] = d2
+    R2[ok] = ((np.abs(B2).sum(axis=2) - np.abs(d2)) * (1 + 4 * n * U) + 3 * slack[ok].max(axis=1, keepdims=True)
+              + solve[:, None] + 4 * U * pair_rows)
+    return c2, R2, ok
 
 
 def _refined_one(B: np.ndarray, j: np.ndarray, slack: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -459,7 +520,7 @@ def follow(A: np.ndarray, bases: Bases, idx: np.ndarray, p_ref: np.ndarray, v_re
     m, n, _ = A.shape
     osc = np.zeros(m, bool) if oscillatory is None else np.asarray(oscillatory, bool)
     j = bases.j[idx]
-    B, c, R, slack, normB = _discs(A, bases, idx)
+    B, c, R, slack, normB, Br = _discs(A, bases, idx)
     iso = _isolated(c, R, j)
     again = np.flatnonzero(~iso)
     if again.size:  # the followed root's row and column refined first (O(n^2)), the whole similarity where not enough
@@ -469,7 +530,10 @@ def follow(A: np.ndarray, bases: Bases, idx: np.ndarray, p_ref: np.ndarray, v_re
         c[sel], R[sel], iso[sel] = c1[iso1], R1[iso1], True
         again = again[~iso1]
     if again.size:
-        c2, R2, usable = _refined(B if again.size == m else B[again], slack[again], normB[again])
+        real = None if Br is None else bases.real[idx[again]]
+        c2, R2, usable = _refined(B if again.size == m else B[again], slack[again], normB[again],
+                                  None if Br is None else Br[again], real,
+                                  None if Br is None else bases.npair[idx[again]])
         sel = again[usable]
         c[sel], R[sel] = c2[usable], R2[usable]
         iso[sel] = _isolated(c[sel], R[sel], j[sel])
