@@ -213,3 +213,43 @@ def test_pk_pairs_of_several_couplings_summed_in_place():
     assert np.array_equal(one[1], J0 + np.matmul(c.G[None] * t.real[:, None, :], c.H))
     single = FrequencyDomainModel(E, J0, cs[:1], None).pair(3.0)  # one frequency: the model's arrays untouched
     assert np.array_equal(single[0], one[0][1]) and np.array_equal(E, E0)
+
+
+def test_real_form_discs_and_refinements_hold_the_roots():
+    """A basis closed under conjugation (LAPACK's eigenvectors of a real matrix) is kept in its real form: B = Y A X
+    from two real products and U^-1 Br U (certified_roots._discs) equals the complex product within the discs'
+    rounding allowance, and the Gershgorin discs of B, of the followed root's row-and-column refinement
+    (_refined_one) and of the whole first-order similarity in the real form (_refined with Br) each hold every
+    eigenvalue of A, an isolated disc exactly one (pairs, a real root, states scaled 1 to 1e-4, A 1e-3 away from
+    the basis's matrix)."""
+    rng = np.random.default_rng(5)
+    values = np.array([2 + 40j, 2 - 40j, 3 + 47j, 3 - 47j, -7.0, 5 + 300j, 5 - 300j, -20.0, -1 + 900j, -1 - 900j])
+    n = len(values)
+    A0 = _matrix(values, rng, np.logspace(0, -4, n))
+    A = A0 * (1 + 1e-3 * rng.standard_normal(A0.shape))
+    w0, X0 = np.linalg.eig(A0)
+    X0 = X0 / np.linalg.norm(X0, axis=0)
+    keep = [k for k in range(n) if w0[k].imag >= 0]
+    m = len(keep)
+    bases = certified_roots.Bases.empty(m, n)
+    bases.set(np.arange(m), np.repeat(X0[None], m, axis=0), np.array(keep), np.repeat(A0[None], m, axis=0))
+    assert bases.real.all() and bases.npair[0] == 4
+    assert np.array_equal(bases.X[0][:, bases.j[0]], X0[:, keep[0]])  # set's column, where the basis keeps it
+    idx = np.arange(m)
+    As = np.repeat(A[None], m, axis=0)
+    B, c, R, slack, normB, Br = certified_roots._discs(As, bases, idx)
+    direct = bases.Y[0] @ (A @ bases.X[0])
+    assert np.all(np.abs(B[0] - direct).sum(axis=1) <= slack[0] + 1e-14 * np.abs(direct).sum(axis=1))
+    roots = np.linalg.eigvals(A)
+    j = bases.j[idx]
+    c1, R1 = certified_roots._refined_one(B, j, slack)
+    c2, R2, usable = certified_roots._refined(B.copy(), slack, normB, Br, bases.real[idx], bases.npair[idx])
+    assert usable.all()
+    assert np.all(R1[np.arange(m), j] < R[np.arange(m), j])
+    assert certified_roots._isolated(c2, R2, j).all() and not certified_roots._isolated(c, R, j).all()
+    for cc, RR in ((c, R), (c1, R1), (c2, R2)):
+        for i in range(m):
+            inside = np.abs(roots[:, None] - cc[i][None, :]) <= RR[i][None, :]
+            assert inside.any(axis=1).all()  # every root in some disc
+            for k in np.flatnonzero(certified_roots._isolated(cc[i][None], RR[i][None], np.array([j[i]]))):
+                assert inside[:, j[i]].sum() == 1
