@@ -10,6 +10,11 @@ widened by the bounds of the rounding errors: of the products, |fl(Y A X) - Y A 
 (Higham, Accuracy and Stability of Numerical Algorithms, 2nd ed., sec. 3.5, gamma_n = n u / (1 - n u), taken
 4 (n + 2) u for complex arithmetic), and of the inverse: Y X = I + G, so Y A X = (I + G) X^-1 A X and the discs of
 X^-1 A X, the matrix similar to A, are those of B widened by ||G B'||_inf <= g ||B||_inf / (1 - g), g = ||G||_inf.
+A basis closed under conjugation (a real matrix's eigenvectors as LAPACK returns them) is kept in its real form
+Xr = [Re F, Im F, R] (F its pairs' first vectors, R the real ones), X = Xr U and Y = U^-1 Yr exactly (U per pair
+[[1, 1], [i, -i]]), so that B = U^-1 (Yr A Xr) U takes two real n x n products (4 n^3 flops) instead of a real
+and a complex one (12 n^3), and the first-order refinement below a real solve; U^-1 .. U costs O(n^2) in real
+arithmetic and its rounding is in the radii.
 
 The followed root is found by inverse iteration with Rayleigh quotients from its disc's column of X, shifted by
 the disc's centre and on one LU factorization while the residual falls fast (the centre is as near the root as the
@@ -19,7 +24,9 @@ balancing of the basis's own matrix (LAPACK's gebal: the states' scales, rates a
 to 1e5 on an exact beam, and the small roots are only accurate to rounding in the balanced form, as LAPACK's eig
 computes them), to a residual ||D^-1 A D x - l x|| <= n u ||D^-1 A D||_F (a backward-stable pair), and one iteration more
 (the bound alone leaves ill-conditioned roots 1e-9 from LAPACK's; one more brings them to its rounding). It is accepted when its disc is isolated (the
-disc's only eigenvalue is then the root found; the first-order similarity of ``_refined`` leaves out the pairs
+disc's only eigenvalue is then the root found; where it meets another disc, the followed root's own row and
+column are refined at first order first, ``_refined_one``, O(n^2), and where that does not isolate it the whole
+first-order similarity of ``_refined``, which leaves out the pairs
 of roots too close for it, whose discs then stay as they are), when the root is in that disc, and when no other disc can hold a
 root of lower tracking cost: a root in D(c, R) costs at least w (|l_ref - c| - R) / (|l_ref| + |c| + R)
 (tracking.cost_floor; the MAC term is >= 0). A root whose disc meets no other disc's mirror image in the real
