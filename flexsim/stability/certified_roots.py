@@ -54,7 +54,8 @@ STEP_RATIO = 0.1  # a step that lowers the residual by less than this factor: th
 COST_MARGIN = 1e-9  # a competing disc's lowest cost must exceed the found root's by this much
 SMALL_IMAG = 1e-9  # |Im l| / |l| below which a root not proved real is left to the full eigenproblem
 Z_ENTRY = 0.25  # _refined: the largest first-order coupling |B_kl / (B_ll - B_kk)| it separates
-MAX_BYTES = 256e6  # the bases of all modes (two complex n x n matrices each) at most this much memory
+MAX_BYTES = 256e6  # the bases of all modes (two complex n x n matrices each) at most this much memory (their real
+# forms, three real n x n matrices more, come on top: Bases.empty takes the same problems as before them)
 
 
 @dataclass
@@ -91,7 +92,7 @@ class Bases:
     @classmethod
     def empty(cls, m: int, n: int) -> "Bases | None":
         """Room for m problems of size n, or None if it would take more than MAX_BYTES."""
-        if 64.0 * m * n * n > MAX_BYTES:
+        if 40.0 * m * n * n > MAX_BYTES:
             return None
         return cls(np.zeros((m, n, n), complex), np.zeros((m, n, n), complex), np.ones(m), np.zeros(m, int),
                    np.ones((m, n)), np.zeros(m, bool), np.zeros((m, n, n)), np.zeros((m, n)), False,
