@@ -10,7 +10,8 @@ first of the process, which loads the recording code and is printed too); record
 process's CPU time (every thread's: rerun encodes and writes in threads of its own), which a loaded machine
 inflates less unevenly than wall time (a recording's threads wait for a core more often than a run does).
 The process keeps freed memory as `flexsim run` does (flexsim/allocator.py): without it, rerun's buffers of a
-recording (~18 MB) were faulted in afresh at every recording, a fifth of its CPU time.
+recording (~18 MB) were faulted in afresh at every recording, a fifth of its CPU time; rerun's own allocator
+keeps them too (MIMALLOC_PURGE_DELAY, which allocator.py sets before rerun is imported).
 Last line: one JSON object (realtime_factor_nonlinear, realtime_factor_linear, recording_share, ...).
 
 Run: python benchmarks/gust_run.py [t_end]
@@ -29,9 +30,14 @@ import time
 from pathlib import Path
 
 import numpy as np
+
+from flexsim import allocator
+
+allocator.keep_freed_memory()  # as `flexsim run` does first (flexsim/cli.py), and before rerun's allocator loads
+
 import rerun  # noqa: F401  (imported here: its import time is not the recording's)
 
-from flexsim import allocator, atmosphere
+from flexsim import atmosphere
 from flexsim.aero.gusts import OneMinusCosine, design_gust_velocity
 from flexsim.context import RunContext
 from flexsim.equilibrium import FlightCondition, TrimSolver
@@ -47,7 +53,6 @@ REPEAT = 3  # timed nonlinear runs and recordings: their medians (one of each va
 
 
 def main():
-    allocator.keep_freed_memory()  # as `flexsim run` does first (flexsim/cli.py): the process a scenario's runs see
     t_end = float(sys.argv[1]) if len(sys.argv) > 1 else 10.0
     dt = 1e-3
     spec = load_aircraft(ROOT / "aircraft" / "business_jet.toml")

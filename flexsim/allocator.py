@@ -11,22 +11,35 @@ Setting either option also stops glibc from raising its mmap threshold (128 kB) 
 every array of 128 kB or more (a 96-state complex matrix is 147 kB) was mapped and unmapped on its own, its pages
 faulted in at every allocation: the HALE wing's p-k process spent 1.6-10 s of system time so. Blocks below 32 MB
 now come from the heap too (hale_wing: 0.4 s of system time, 66k minor faults).
+
+rerun's library brings its own allocator (mimalloc 3.1.5 in rerun-sdk 0.47), which gives freed pages back to the
+system 1 s after they were freed (its purge_delay): a recording's buffers (its ~10 MB of Arrow data, encoded and
+compressed) were faulted in afresh at every recording after a run. ``MIMALLOC_PURGE_DELAY=-1`` keeps them for reuse
+as the heap above: the business jet's recordings (benchmarks/gust_run.py's history, 20 per process, 0.2 s between
+them) 2,900 -> 1,500 page faults each and -5.8 ms of their ~40 ms of CPU (median of 8 interleaved process pairs,
+load 7), 14-20 MB more resident memory. mimalloc reads it when rerun's library is loaded, so it is set here, before
+flexsim imports rerun (only when it writes a recording), and only where the environment does not set it.
 """
 
 from __future__ import annotations
 
 import ctypes
 import ctypes.util
+import os
 import sys
 
 M_TRIM_THRESHOLD, M_TOP_PAD, M_MMAP_THRESHOLD = -1, -2, -3  # glibc malloc.h
 TRIM_THRESHOLD = 1 << 30  # bytes free at the heap's top before they are given back
 TOP_PAD = 64 << 20  # bytes added to each growth of the heap
 MMAP_THRESHOLD = 32 << 20  # blocks from this size on are mapped apart from the heap (glibc's largest)
+RERUN_ALLOCATOR = {"MIMALLOC_PURGE_DELAY": "-1"}  # rerun's mimalloc: freed pages kept (never purged)
 
 
 def keep_freed_memory() -> bool:
-    """Set the policy above; True if the C library took it (glibc), False where there is no mallopt."""
+    """Set the policy above; True if the C library took it (glibc), False where there is no mallopt. rerun's
+    allocator takes its part only if rerun was not imported yet."""
+    for var, value in RERUN_ALLOCATOR.items():
+        os.environ.setdefault(var, value)
     if not sys.platform.startswith("linux"):
         return False
     try:
