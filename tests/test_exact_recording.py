@@ -63,17 +63,6 @@ def _scalars(tables, entity):
             np.array(rb.column("Scalars:scalars").to_pylist(), dtype=float))
 
 
-def _every_sample(t, rows, samples):
-    """The rows of a scalar entity at every one of the run's ``samples``: as recorded, or an entity constant over
-    the run (its first and last sample, README "Recordings") at every sample."""
-    if rows.shape[0] == samples.size:
-        np.testing.assert_allclose(t, samples, rtol=0, atol=1e-9)  # the time column in nanoseconds
-        return rows
-    assert rows.shape[0] == 2 and np.array_equal(rows[0], rows[1])
-    np.testing.assert_allclose(t, samples[[0, -1]], rtol=0, atol=1e-9)
-    return np.repeat(rows[:1], samples.size, axis=0)
-
-
 def test_recording_of_a_bent_exact_wing_draws_its_exact_deformation(bent, tmp_path):
     """A clamped run of the wing released from its 60 N equilibrium to 40 N (the tip swings down by 1 m in 0.6 s),
     recorded at every sample: the recorded nodes are beam_nodes(x) at every frame, the recorded elastic axis
@@ -94,14 +83,12 @@ def test_recording_of_a_bent_exact_wing_draws_its_exact_deformation(bent, tmp_pa
     assert geo.lines[0].nonlinear and geo.lines[0].a.shape == (3, 9, 3)  # 8 elements: their 9 nodes are stations
     path = write_recording(tmp_path / "bent.rrd", h, geo, "bent wing", geometry_rate=50.0)
     tables = _entities(path)
-    # every recorded series is the run's, bit for bit: the wind of the clamped wing is constant over the run, two
-    # rows (the first and last sample, README "Recordings"); the elastic coordinates vary, and so do the held
-    # rigid-body rates p, q, r (by up to 5e-20 rad/s: rounding, not constant)
+    # every recorded series is the run's at every sample, bit for bit (float64 in the file)
     q_cols = [i for name in geo.dofs for i in lay.component_q[name]]
-    for entity, values, rows in (("/states", h.x[:, lay.rigid], 31), ("/wind", h.wind, 2),
-                                 ("/elastic", h.x[:, q_cols], 31)):
+    for entity, values in (("/states", h.x[:, lay.rigid]), ("/elastic", h.x[:, q_cols]), ("/wind", h.wind)):
         t, recorded = _scalars(tables, entity)
-        assert recorded.shape[0] == rows and np.array_equal(_every_sample(t, recorded, h.t), values)
+        np.testing.assert_allclose(t, h.t, rtol=0, atol=1e-9)  # the time column in nanoseconds
+        assert np.array_equal(recorded, values)
     nodes = np.array([np.reshape(r, (-1, 3)) for r in _column(tables, "/world/aircraft/nodes", "Points3D:positions")])
     beams = _column(tables, "/world/aircraft/beams", "LineStrips3D:strips")
     lines = np.array([[np.reshape(s, (-1, 3)) for s in frame] for frame in beams])  # (frames, 3 lines, K, 3)
@@ -125,42 +112,6 @@ def test_recording_of_a_bent_exact_wing_draws_its_exact_deformation(bent, tmp_pa
     # the surface mesh holds the drawn LE and TE
     verts = np.reshape(_column(tables, "/world/aircraft/surfaces", "Mesh3D:vertex_positions")[0], (-1, 3))
     np.testing.assert_allclose(verts, np.concatenate([lines[0, 0], lines[0, 2]]), atol=1e-6)
-
-
-def test_constant_series_are_recorded_at_the_first_and_last_sample_only(bent, tmp_path):
-    """A scalar entity is recorded at two samples only where every series is the first sample bit for bit; one
-    value's last bit (rounding noise) keeps every sample; and if every entity is constant, all keep every sample
-    (the sample times stay in the file). Read back, every series is the history's, bit for bit."""
-    model, eq = bent
-    lay = model.layout
-    geo = aircraft_geometry(model)
-    n = 11
-    x = np.tile(np.asarray(eq.x, float), (n, 1))
-    u = np.tile(np.asarray(eq.u, float), (n, 1))
-    q_cols = [i for name in geo.dofs for i in lay.component_q[name]]
-
-    def recorded(x, name):
-        h = History("nonlinear", np.linspace(0.0, 1.0, n), x, np.zeros((n, 0)), u, np.zeros((n, 3)),
-                    list(lay.names), [], [f"u{k}" for k in range(u.shape[1])])
-        tables = _entities(write_recording(tmp_path / f"{name}.rrd", h, geo, name))
-        out = {}
-        for entity, values in (("/states", x[:, lay.rigid]), ("/elastic", x[:, q_cols]), ("/inputs", u),
-                               ("/wind", h.wind)):
-            if entity == "/inputs" and not u.shape[1]:
-                continue
-            t, rows = _scalars(tables, entity)
-            assert np.array_equal(_every_sample(t, rows, h.t), values)
-            out[entity] = rows.shape[0]
-        return out
-
-    assert set(recorded(x, "all_constant").values()) == {n}  # every entity constant: all at every sample
-    bent_x = x.copy()
-    bent_x[5, q_cols[0]] += 1e-3
-    rows = recorded(bent_x, "elastic_varies")
-    assert rows.pop("/elastic") == n and set(rows.values()) == {2}
-    noisy = bent_x.copy()
-    noisy[7, lay.rigid[0]] = np.nextafter(noisy[7, lay.rigid[0]], np.inf)  # one value's last bit
-    assert recorded(noisy, "noise")["/states"] == n
 
 
 def test_exact_section_points_are_the_chain_and_linearize_to_the_shapes(root):

@@ -11,10 +11,7 @@ series (SeriesLines names, in this order): ``states`` (the rigid-body states by 
 (``<component>/<dof>``), ``loads`` (``<component>/<output>`` and ``load_factor``, ``alpha``, ``beta``,
 ``airspeed``, ``altitude``), ``inputs`` (the controls) and ``wind`` (``north``, ``east``, ``down`` at the
 reference point), on the ``sim_time`` timeline, each sent as one column chunk (``send_columns``): five chunks,
-where one entity per series cost a hundred (and over half of a fast run's time). An entity whose every series is
-exactly constant over the run (bit for bit, ``constant_over_run``: the inputs of a gust run without control inputs,
-the wind of a run without gust) holds two rows only, the first and the last sample (its value at every
-sample; the time-series view draws the same line), unless every entity is so (one keeps every sample time).
+where one entity per series cost a hundred (and over half of a fast run's time).
 Geometry is sent at ``geometry_rate`` frames per second, the scalars at every sample. Written to a temporary
 file and renamed, so that a crash leaves no half-written recording.
 """
@@ -50,14 +47,6 @@ def state_columns(X: np.ndarray, cols) -> np.ndarray:
     if cols.size and np.array_equal(cols, np.arange(cols[0], cols[0] + cols.size)):
         return X[:, cols[0]:cols[0] + cols.size]
     return X[:, cols]
-
-
-def constant_over_run(values: np.ndarray) -> bool:
-    """True if every row (sample) of ``values`` (samples, series) is the first bit for bit (float64 bit patterns:
-    -0.0 is not 0.0; rounding noise, however small, is not constant). The last row is compared first: a varying
-    entity costs one row's comparison."""
-    bits = np.asarray(values, np.float64).view(np.int64)
-    return bool(np.array_equal(bits[-1], bits[0]) and (bits == bits[0]).all())
 
 
 def column(descriptor, batch, values: np.ndarray, lengths: np.ndarray):
@@ -129,30 +118,22 @@ def write_recording(path: str | Path, history, geometry: "AircraftGeometry", tit
         time_all = [rr.TimeColumn("sim_time", duration=t)]
         # time histories first (most of the data: the sink encodes them while the geometry is made): one entity
         # per group, its series named (one chunk each, not one per series)
-        def series(entity: str, values: np.ndarray, names: list[str], constant: bool) -> None:
-            times = time_ends if constant else time_all
-            if constant:
-                values = values[[0, -1]]
+        def series(entity: str, values: np.ndarray, names: list[str]) -> None:
+            if not names:
+                return
             values = pa.array(np.ascontiguousarray(values, np.float64).reshape(-1))  # one copy (rows of samples)
             rec.log(entity, rr.SeriesLines(names=names), static=True)
-            rec.send_columns(entity, indexes=times, columns=[ComponentColumn(
+            rec.send_columns(entity, indexes=time_all, columns=[ComponentColumn(
                 rr.Scalars.descriptor_scalars(), rr.components.ScalarBatch(values),  # an Arrow array: not copied again
                 offsets=np.arange(0, len(values) + 1, len(names), dtype=np.int32))])
 
+        series("states", state_columns(X, lay.rigid), [lay.names[i] for i in lay.rigid])
         q_cols = [i for name in geometry.dofs for i in lay.component_q[name]]
-        groups = [g for g in (
-            ("states", state_columns(X, lay.rigid), [lay.names[i] for i in lay.rigid]),
-            ("elastic", state_columns(X, q_cols),
-             [f"{name}/{d}" for name, dofs in geometry.dofs.items() for d in dofs]),
-            ("loads", history.y, [name.replace(".", "/") for name in history.output_names]),
-            ("inputs", history.u, list(history.control_names)),
-            ("wind", history.wind, ["north", "east", "down"])) if g[2]]
-        constant = [t.size > 2 and constant_over_run(values) for _, values, _ in groups]
-        if all(constant):  # an entity keeps every sample, and with it the sample times
-            constant = [False] * len(groups)
-        time_ends = [rr.TimeColumn("sim_time", duration=t[[0, -1]])] if t.size > 2 else time_all
-        for (entity, values, names), const in zip(groups, constant):
-            series(entity, values, names, const)
+        series("elastic", state_columns(X, q_cols), [f"{name}/{d}" for name, dofs in geometry.dofs.items()
+                                                     for d in dofs])
+        series("loads", history.y, [name.replace(".", "/") for name in history.output_names])
+        series("inputs", history.u, list(history.control_names))
+        series("wind", history.wind, ["north", "east", "down"])
         # the view layout, as save(default_blueprint=...) sends it (the same chunks and activation command, make_default
         # and not make_active), while the writer encodes the histories
         rec.send_blueprint(blueprint, make_active=False, make_default=True)
