@@ -56,6 +56,13 @@ def _column(tables, entity, name):
     return [rows[i] for i in order]
 
 
+def _scalars(tables, entity):
+    """The sample times (s) and the rows (samples, series) of a scalar entity, as recorded."""
+    rb = next(b for b in tables[entity] if "Scalars:scalars" in b.schema.names)
+    return (rb.column("sim_time").to_numpy() / np.timedelta64(1, "s"),
+            np.array(rb.column("Scalars:scalars").to_pylist(), dtype=float))
+
+
 def test_recording_of_a_bent_exact_wing_draws_its_exact_deformation(bent, tmp_path):
     """A clamped run of the wing released from its 60 N equilibrium to 40 N (the tip swings down by 1 m in 0.6 s),
     recorded at every sample: the recorded nodes are beam_nodes(x) at every frame, the recorded elastic axis
@@ -76,6 +83,12 @@ def test_recording_of_a_bent_exact_wing_draws_its_exact_deformation(bent, tmp_pa
     assert geo.lines[0].nonlinear and geo.lines[0].a.shape == (3, 9, 3)  # 8 elements: their 9 nodes are stations
     path = write_recording(tmp_path / "bent.rrd", h, geo, "bent wing", geometry_rate=50.0)
     tables = _entities(path)
+    # every recorded series is the run's at every sample, bit for bit (float64 in the file)
+    q_cols = [i for name in geo.dofs for i in lay.component_q[name]]
+    for entity, values in (("/states", h.x[:, lay.rigid]), ("/elastic", h.x[:, q_cols]), ("/wind", h.wind)):
+        t, recorded = _scalars(tables, entity)
+        np.testing.assert_allclose(t, h.t, rtol=0, atol=1e-9)  # the time column in nanoseconds
+        assert np.array_equal(recorded, values)
     nodes = np.array([np.reshape(r, (-1, 3)) for r in _column(tables, "/world/aircraft/nodes", "Points3D:positions")])
     beams = _column(tables, "/world/aircraft/beams", "LineStrips3D:strips")
     lines = np.array([[np.reshape(s, (-1, 3)) for s in frame] for frame in beams])  # (frames, 3 lines, K, 3)
