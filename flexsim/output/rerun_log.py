@@ -108,8 +108,7 @@ def write_recording(path: str | Path, history, geometry: "AircraftGeometry", tit
     with atomic_path(path) as tmp:
         # a fixed recording id keeps the file deterministic for the same inputs
         rec = rr.RecordingStream(application_id, recording_id=f"{application_id}-{path.stem}")
-        rec.save(str(tmp))  # the default blueprint follows the time histories (below): made before the sink,
-        # its ~2 ms held back the file writer's first chunk, the writer being the recording's longest thread
+        rec.save(str(tmp), default_blueprint=blueprint)
         rec.log("world", rr.ViewCoordinates.RIGHT_HAND_Z_DOWN, static=True)
         status = "complete" if history.complete else f"INCOMPLETE: {history.message}"
         aero = f"\naerodynamics: {aerodynamics}" if aerodynamics else ""
@@ -134,9 +133,6 @@ def write_recording(path: str | Path, history, geometry: "AircraftGeometry", tit
         series("loads", history.y, [name.replace(".", "/") for name in history.output_names])
         series("inputs", history.u, list(history.control_names))
         series("wind", history.wind, ["north", "east", "down"])
-        # the view layout, as save(default_blueprint=...) sends it (the same chunks and activation command, make_default
-        # and not make_active), while the writer encodes the histories
-        rec.send_blueprint(blueprint, make_active=False, make_default=True)
         # rigid-body motion of the aircraft frame
         Xf = X[frames]
         R = Xf[:, lay.groups["R"]]
