@@ -10,11 +10,13 @@ A_s = E_ss^-1 J_ss and A_a = E_aa^-1 J_aa: the same state matrix without the sol
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 
 import numpy as np
 import scipy.linalg as sla
 
+from .. import threads
 from ..errors import AnalysisError
 from ..numerics import linear_algebra
 from ..linear.model import LinearModel
@@ -50,34 +52,94 @@ DECOUPLED = 1e-9  # the sym-anti blocks of a matrix below this fraction of its l
 
 
 def eigen(lin: LinearModel, A: np.ndarray | None = None) -> Eigen:
-    """Eigenpairs of the linear model's state matrix (or of ``A`` on its coordinates)."""
+    """Eigenpairs of the linear model's state matrix (or of ``A`` on its coordinates).
+
+    Independent steps run side by side (flexsim/threads.py, the same numbers bit for bit): the whole state
+    matrix's solve and projection (the decoupling test) beside the pencil's blocks (used where the test fails by
+    rounding; not solved once the test has passed), the two blocks' eigenproblems (LAPACK's dgeev through numpy,
+    which releases the GIL: the same routine and workspace as scipy.linalg.eig, so the same numbers), and the
+    embedding and normalization of their vectors by halves."""
     given = A is not None
-    A = lin.state_matrix() if A is None else A
-    if not np.all(np.isfinite(A)):
-        raise AnalysisError(f"state matrix of {lin.view} at V = {lin.speed:.6g} m/s is not finite")
     blocks = lin.mirror_blocks
-    if blocks is not None:
-        ns = blocks.sym.shape[1]
-        T = blocks.basis
-        At = _projected(T, A)
-        if not _decoupled(At, ns) and not given:  # (the module docstring): the pencil's blocks
-            Et, Jt = _projected(T, lin.E), _projected(T, lin.J)
-            if _decoupled(Et, ns) and _decoupled(Jt, ns):
-                with linear_algebra(f"the state matrix of {lin.view} at V = {lin.speed:.6g} m/s (E singular)"):
-                    At = np.zeros_like(At)
-                    At[:ns, :ns] = np.linalg.solve(Et[:ns, :ns], Jt[:ns, :ns]) if ns else At[:0, :0]
-                    At[ns:, ns:] = np.linalg.solve(Et[ns:, ns:], Jt[ns:, ns:]) if ns < At.shape[0] else At[:0, :0]
-        if _decoupled(At, ns):
-            with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
-                ws, vs = sla.eig(At[:ns, :ns]) if ns else (np.zeros(0), np.zeros((0, 0)))
-                wa, va = sla.eig(At[ns:, ns:]) if ns < At.shape[0] else (np.zeros(0), np.zeros((0, 0)))
-            v = np.zeros((At.shape[0], At.shape[0]), complex)
-            v[:ns, :ns], v[ns:, ns:] = vs, va
-            block = np.concatenate([np.zeros(ws.size, int), np.ones(wa.size, int)])
-            return _sorted(np.concatenate([ws, wa]), np.asarray(T @ v), lin, block)
+    if blocks is None:
+        A = lin.state_matrix() if A is None else A
+        _check_finite(lin, A)
+        with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
+            w, v = sla.eig(A)
+        return _sorted(w, v, lin)
+    ns = blocks.sym.shape[1]
+    T = blocks.basis
+    n = T.shape[1]
+    parallel = threads.worth(n**3)
+    if given:
+        _check_finite(lin, A)
+        At, pencil = _projected(T, A), None
+    else:
+        passed = threading.Event()  # the whole matrix's test passed: the pencil's blocks are not needed
+
+        def whole():
+            A = lin.state_matrix()
+            _check_finite(lin, A)
+            At = _projected(T, A)
+            if _decoupled(At, ns):
+                passed.set()
+            return A, At
+
+        (A, At), pencil = threads.concurrently(whole, lambda: _pencil_blocks(lin, T, ns, passed), parallel=parallel)
+    if not _decoupled(At, ns) and pencil is not None:  # (the module docstring): the pencil's blocks
+        if isinstance(pencil, BaseException):
+            raise pencil
+        At = pencil
+    if _decoupled(At, ns):
+        with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
+            (ws, vs), (wa, va) = threads.concurrently(lambda: _eig(At[:ns, :ns]), lambda: _eig(At[ns:, ns:]),
+                                                      parallel=parallel)
+        v = np.zeros((n, n), complex)
+        v[:ns, :ns], v[ns:, ns:] = vs, va
+        block = np.concatenate([np.zeros(ws.size, int), np.ones(wa.size, int)])
+        return _sorted(np.concatenate([ws, wa]), v, lin, block, T, parallel)
     with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
         w, v = sla.eig(A)
     return _sorted(w, v, lin)
+
+
+def _check_finite(lin: LinearModel, A: np.ndarray) -> None:
+    if not np.all(np.isfinite(A)):
+        raise AnalysisError(f"state matrix of {lin.view} at V = {lin.speed:.6g} m/s is not finite")
+
+
+def _pencil_blocks(lin: LinearModel, T, ns: int, passed: threading.Event):
+    """The state matrix in the mirror basis from the pencil's blocks, E_ss^-1 J_ss and E_aa^-1 J_aa (zero across),
+    where E's and J's projections decouple; None where they do not or where the whole matrix's test ``passed``
+    first (checked before each solve); a solve's failure returned, not raised (it matters only where the blocks
+    are taken)."""
+    if passed.is_set():
+        return None
+    Et, Jt = _projected(T, lin.E), _projected(T, lin.J)
+    if passed.is_set() or not (_decoupled(Et, ns) and _decoupled(Jt, ns)):
+        return None
+    try:
+        with linear_algebra(f"the state matrix of {lin.view} at V = {lin.speed:.6g} m/s (E singular)"):
+            At = np.zeros_like(Et)
+            for a, b in ((0, ns), (ns, At.shape[0])):
+                if passed.is_set():
+                    return None
+                if b > a:
+                    At[a:b, a:b] = np.linalg.solve(Et[a:b, a:b], Jt[a:b, a:b])
+    except AnalysisError as e:
+        return e
+    return At
+
+
+def _eig(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """scipy.linalg.eig(A)'s (values, right vectors) as complex arrays, from numpy.linalg.eig (the same LAPACK
+    dgeev, which numpy calls without the GIL)."""
+    if not A.shape[0]:
+        return np.zeros(0, complex), np.zeros((0, 0), complex)
+    if not np.all(np.isfinite(A)):
+        raise np.linalg.LinAlgError("the block's state matrix is not finite")
+    w, v = np.linalg.eig(A)
+    return w.astype(complex, copy=False), v.astype(complex, copy=False)
 
 
 def _projected(T, M: np.ndarray) -> np.ndarray:
@@ -97,10 +159,45 @@ def _decoupled(M: np.ndarray, ns: int) -> bool:
 TIE = 1e-12  # two eigenvalues of different blocks closer than this fraction of their size: equal by rounding
 
 
-def _sorted(w, v, lin, block: np.ndarray | None = None) -> Eigen:
-    v = v / np.linalg.norm(v, axis=0, keepdims=True)
+def _sorted(w, v, lin, block: np.ndarray | None = None, T=None, parallel: bool = False) -> Eigen:
+    """The eigenpairs in ``sorted_order``, the vectors (T v where T, the mirror basis, is given) of unit 2-norm."""
     order = sorted_order(w, block)
-    return Eigen(w[order], v[:, order], lin)
+    if T is None:
+        v = v / np.linalg.norm(v, axis=0, keepdims=True)
+        return Eigen(w[order], v[:, order], lin)
+    return Eigen(w[order], _unit_columns(T, v, order, parallel), lin)
+
+
+def _unit_columns(T, v: np.ndarray, order: np.ndarray, parallel: bool) -> np.ndarray:
+    """(T v / |T v|)[:, order] (columns of unit 2-norm), the same numbers as that expression's, by halves side by
+    side (flexsim/threads.py): T v by halves of T's rows (CSR: each row's sums as in the whole product), the
+    norms and the scaled, ordered columns by halves of the columns (each column's numbers computed alone)."""
+    from scipy.sparse import csr_matrix
+
+    m, k = T.shape[0], v.shape[1]
+    if not isinstance(T, csr_matrix) or not parallel:
+        Tv = np.asarray(T @ v)
+        Tv = Tv / np.linalg.norm(Tv, axis=0, keepdims=True)
+        return Tv[:, order]
+    Tv = np.empty((m, k), np.result_type(T.dtype, v.dtype))
+    out = np.empty_like(Tv)
+    norms = np.empty((1, k))
+    rows, cols = (0, m // 2, m), (0, k // 2, k)
+
+    def product(i):
+        Tv[rows[i]:rows[i + 1]] = T[rows[i]:rows[i + 1]] @ v
+
+    def norm(i):
+        a, b = cols[i], cols[i + 1]
+        norms[:, a:b] = np.linalg.norm(Tv[:, a:b], axis=0, keepdims=True)
+
+    def scaled(i):
+        j = order[cols[i]:cols[i + 1]]
+        out[:, cols[i]:cols[i + 1]] = Tv[:, j] / norms[:, j]
+
+    for step in (product, norm, scaled):
+        threads.concurrently(lambda: step(0), lambda: step(1))
+    return out
 
 
 def sorted_order(w: np.ndarray, block: np.ndarray | None = None) -> np.ndarray:
