@@ -25,6 +25,7 @@ import casadi as ca
 import numpy as np
 import scipy.sparse as sp
 
+from .. import threads
 from .symbols import ModelSymbols
 
 
@@ -223,7 +224,10 @@ class BlockJacobian:
         return R[:, :a].copy(), -R[:, a:b], -R[:, b:c], -held["winds"]
 
     def _columns(self, lo: int, hi: int) -> np.ndarray:
-        """dr/dv's columns lo:hi from the blocks of the last evaluation."""
+        """dr/dv's columns lo:hi from the blocks of the last evaluation. The solve's right-hand sides (forward: the
+        columns of d_v the cuts read; adjoint: the rows of B_z) are independent, so they are solved in two halves
+        side by side where that is worth a thread (flexsim/threads.py): each number is the same sum as in one
+        solve, bit for bit."""
         Bv, Bz, Dv = (self._matrix(i) for i in range(3))
         R = Bv[:, lo:hi].toarray()
         rows, cols = self._rows, self._cols[(self._cols >= lo) & (self._cols < hi)]
@@ -234,18 +238,38 @@ class BlockJacobian:
             self._buffer[:] = d if self._perm is None else d[self._perm]
             self._held["buffer"] = True
         if self._forward:  # X = dz/dv on the columns the cuts read: X = d_v + d_z X, level by level
-            X = Dv[:, cols].toarray(order="C")  # C order: each level's rows a view
-            for l0, l1, m in self._steps:
-                X[l0:l1] += m @ X
-            R[:, cols - lo] += Bz @ X
+            parts = self._halves(cols.size)
+
+            def solved(p):
+                X = Dv[:, cols[p]].toarray(order="C")  # C order: each level's rows a view
+                for l0, l1, m in self._steps:
+                    X[l0:l1] += m @ X
+                return Bz @ X
+            for p, BzX in zip(parts, threads.concurrently(*(lambda p=p: solved(p) for p in parts))):
+                R[:, cols[p] - lo] += BzX
         else:  # adjoint: W = dr/dz on the rows that read cuts, W^T = B_z^T + d_z^T W^T (the same for all columns)
             if "WT" not in self._held:
-                WT = Bz.tocsr()[rows].T.toarray(order="C")
-                for l0, l1, m in self._steps:
-                    WT[l0:l1] += m @ WT
-                self._held["WT"] = WT
-            R[rows] += (Dv[:, lo:hi].T.tocsr() @ self._held["WT"]).T
+                parts = self._halves(rows.size)
+                Bzr = Bz.tocsr()
+
+                def solved(p):
+                    WT = Bzr[rows[p]].T.toarray(order="C")
+                    for l0, l1, m in self._steps:
+                        WT[l0:l1] += m @ WT
+                    return WT
+                self._held["WT"] = tuple(zip(parts, threads.concurrently(*(lambda p=p: solved(p) for p in parts))))
+            DvT = Dv[:, lo:hi].T.tocsr()
+            held = self._held["WT"]
+            products = threads.concurrently(*(lambda WT=WT: (DvT @ WT).T for _, WT in held))
+            for (p, _), P in zip(held, products):
+                R[rows[p]] += P
         return R
+
+    def _halves(self, k: int) -> list[np.ndarray]:
+        """The right-hand sides' indices in two halves where solving them side by side is worth a thread (the
+        solve's multiply-adds: d_z's nonzeros per right-hand side), else in one."""
+        two = threads.worth(self._buffer.size * k) and k > 1
+        return np.array_split(np.arange(k), 2) if two else [np.arange(k)]
 
 
 def _nonempty_columns(m: sp.csc_matrix) -> np.ndarray:
