@@ -126,9 +126,10 @@ class TrimSolver:
         self._nlp_args = (z, par, dyn, kin)
         self._solvers: dict[bool, object] = {}
         self._fallback_solvers: dict[bool, object] = {}  # the least-squares form with the limited-memory Hessian
-        from ..model.evaluate import DenseFunction
+        from ..model.evaluate import DenseFunction, Remembered
 
-        self._resid = DenseFunction(ca.Function("resid", [z, par], [dyn, kin]))  # numpy in, numpy out
+        # numpy in, numpy out; its last point remembered (a trim evaluates its solution's residual up to 4 times)
+        self._resid = Remembered(DenseFunction(ca.Function("resid", [z, par], [dyn, kin])))
         if self._chain_rule:  # numpy in and out (a CasADi matrix's conversion cost more than its evaluation)
             self._xd = DenseFunction(self._xd)
             self._moving = np.concatenate([g["R"], g["Theta"]]).astype(int)  # xd's only rows that are not zero

@@ -33,6 +33,28 @@ class DenseFunction:
         return tuple(o.reshape(shape, order="F").copy() for o, shape in zip(self._out, self.shapes))
 
 
+class Remembered:
+    """``Remembered(f)(*args)``: ``f(*args)`` (a DenseFunction: a tuple of arrays), its last call's results given
+    again (copies) where the arguments are the same bit for bit, so that a caller that evaluates the same point
+    twice (a trim's last iterate: its jacobian, its residual test, its unknowns) evaluates it once. ``f`` must be
+    a function of its arguments alone (CasADi's are)."""
+
+    def __init__(self, f):
+        self.f = f
+        self._args: list[np.ndarray] | None = None
+        self._out: tuple | None = None
+
+    def __call__(self, *args):
+        new = [np.array(a, dtype=float).ravel() for a in args]
+        if self._args is None or len(new) != len(self._args) or not all(
+                a.shape == b.shape and np.array_equal(a, b) for a, b in zip(new, self._args)):
+            self._out, self._args = None, None
+            out = self.f(*args)
+            self._out, self._args = tuple(o.copy() for o in out), new
+            return out
+        return tuple(o.copy() for o in self._out)
+
+
 def densified(f: ca.Function) -> ca.Function:
     """The SX function ``f`` with dense outputs (same name, same instructions): what BufferFunction and the
     compiled libraries evaluate, so that no sparse-to-dense step runs per call."""
