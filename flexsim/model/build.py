@@ -96,6 +96,8 @@ class Model:
     placement_values: np.ndarray = field(default_factory=lambda: np.zeros(0))
     _range_checks: list | None = field(default=None, init=False, repr=False)
     views: dict = field(default_factory=dict, init=False, repr=False)  # linearize.model_view's, by view
+    # validity.state_problems' last state (its bytes and the deflection fraction) and what it found
+    last_state_check: tuple | None = field(default=None, init=False, repr=False)
 
     def range_checks(self) -> list:
         """(coordinate columns, RangeCheck) of each component with coordinates: its structure part's range

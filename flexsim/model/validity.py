@@ -24,15 +24,23 @@ MODAL_DEFLECTION_FRACTION = 0.5  # of a modal component's length; Limits.tip_fra
 
 def state_problems(model, x, deflection_fraction: float = MODAL_DEFLECTION_FRACTION) -> list[str]:
     """Every reason why state ``x`` of ``model`` is not a valid answer (empty: valid): every state finite, every
-    component's coordinates inside its structure part's range (its ``problems``)."""
+    component's coordinates inside its structure part's range (its ``problems``). The model keeps the last
+    state's answer (``Model.last_state_check``): a trim's solution is checked again by its linearization, at the
+    same state bit for bit (an exact beam's check: about 2 ms per beam at 45 elements)."""
     x = np.asarray(x, float)
     if not np.all(np.isfinite(x)):
         bad = [model.layout.names[i] for i in np.flatnonzero(~np.isfinite(x))[:3]]
         return [f"a state is not finite (NaN or infinity: {', '.join(bad)})"]
+    key = (x.tobytes(), float(deflection_fraction))
+    held = getattr(model, "last_state_check", None)
+    if held is not None and held[0] == key:
+        return list(held[1])
     out = []
     q = x[model.layout.groups["q"]]
     for cols, check in model.range_checks():
         out += check.problems(q[cols], deflection_fraction)
+    if hasattr(model, "last_state_check"):
+        model.last_state_check = (key, tuple(out))
     return out
 
 
