@@ -56,9 +56,8 @@ def eigen(lin: LinearModel, A: np.ndarray | None = None) -> Eigen:
 
     Independent steps run side by side (flexsim/threads.py, the same numbers bit for bit): the whole state
     matrix's solve and projection (the decoupling test) beside the pencil's blocks (used where the test fails by
-    rounding; not solved once the test has passed), the two blocks' eigenproblems (LAPACK's dgeev through numpy,
-    which releases the GIL: the same routine and workspace as scipy.linalg.eig, so the same numbers), and the
-    embedding and normalization of their vectors by halves."""
+    rounding; not solved once the test has passed) and the two blocks' eigenproblems (LAPACK's dgeev through numpy,
+    which releases the GIL: the same routine and workspace as scipy.linalg.eig, so the same numbers)."""
     given = A is not None
     blocks = lin.mirror_blocks
     if blocks is None:
@@ -92,12 +91,12 @@ def eigen(lin: LinearModel, A: np.ndarray | None = None) -> Eigen:
         At = pencil
     if _decoupled(At, ns):
         with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
-            (ws, vs), (wa, va) = threads.concurrently(lambda: _eig(At[:ns, :ns]), lambda: _eig(At[ns:, ns:]),
+            (ws, vs), (wa, va) = threads.concurrently(lambda: _embedded(At, T, 0, ns), lambda: _embedded(At, T, ns, n),
                                                       parallel=parallel)
-        v = np.zeros((n, n), complex)
-        v[:ns, :ns], v[ns:, ns:] = vs, va
         block = np.concatenate([np.zeros(ws.size, int), np.ones(wa.size, int)])
-        return _sorted(np.concatenate([ws, wa]), v, lin, block, T, parallel)
+        w = np.concatenate([ws, wa])
+        order = sorted_order(w, block)
+        return Eigen(w[order], np.concatenate([vs, va], axis=1)[:, order], lin)
     with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
         w, v = sla.eig(A)
     return _sorted(w, v, lin)
@@ -142,6 +141,17 @@ def _eig(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return w.astype(complex, copy=False), v.astype(complex, copy=False)
 
 
+def _embedded(At: np.ndarray, T, a: int, b: int) -> tuple[np.ndarray, np.ndarray]:
+    """The eigenpairs of the block a:b of At (mirror basis), the vectors on the linear model's coordinates with
+    unit 2-norm: the columns a:b of (T V / |T V|) with V the blocks' vectors side by side (zero elsewhere), computed
+    alone (each column of the sparse product and each column's norm is its own sum: the same numbers)."""
+    w, vb = _eig(At[a:b, a:b])
+    v = np.zeros((At.shape[0], b - a), complex)
+    v[a:b] = vb
+    v = np.asarray(T @ v)
+    return w, v / np.linalg.norm(v, axis=0, keepdims=True)
+
+
 def _projected(T, M: np.ndarray) -> np.ndarray:
     """T^T M T (T sparse): T^T in CSR both times, so that no product reads a transposed (strided) array; each entry
     is the same sum in the same order as (T^T (T^T M)^T)^T's, so the same numbers in half the time (728 states:
@@ -159,45 +169,10 @@ def _decoupled(M: np.ndarray, ns: int) -> bool:
 TIE = 1e-12  # two eigenvalues of different blocks closer than this fraction of their size: equal by rounding
 
 
-def _sorted(w, v, lin, block: np.ndarray | None = None, T=None, parallel: bool = False) -> Eigen:
-    """The eigenpairs in ``sorted_order``, the vectors (T v where T, the mirror basis, is given) of unit 2-norm."""
+def _sorted(w, v, lin, block: np.ndarray | None = None) -> Eigen:
+    v = v / np.linalg.norm(v, axis=0, keepdims=True)
     order = sorted_order(w, block)
-    if T is None:
-        v = v / np.linalg.norm(v, axis=0, keepdims=True)
-        return Eigen(w[order], v[:, order], lin)
-    return Eigen(w[order], _unit_columns(T, v, order, parallel), lin)
-
-
-def _unit_columns(T, v: np.ndarray, order: np.ndarray, parallel: bool) -> np.ndarray:
-    """(T v / |T v|)[:, order] (columns of unit 2-norm), the same numbers as that expression's, by halves side by
-    side (flexsim/threads.py): T v by halves of T's rows (CSR: each row's sums as in the whole product), the
-    norms and the scaled, ordered columns by halves of the columns (each column's numbers computed alone)."""
-    from scipy.sparse import csr_matrix
-
-    m, k = T.shape[0], v.shape[1]
-    if not isinstance(T, csr_matrix) or not parallel:
-        Tv = np.asarray(T @ v)
-        Tv = Tv / np.linalg.norm(Tv, axis=0, keepdims=True)
-        return Tv[:, order]
-    Tv = np.empty((m, k), np.result_type(T.dtype, v.dtype))
-    out = np.empty_like(Tv)
-    norms = np.empty((1, k))
-    rows, cols = (0, m // 2, m), (0, k // 2, k)
-
-    def product(i):
-        Tv[rows[i]:rows[i + 1]] = T[rows[i]:rows[i + 1]] @ v
-
-    def norm(i):
-        a, b = cols[i], cols[i + 1]
-        norms[:, a:b] = np.linalg.norm(Tv[:, a:b], axis=0, keepdims=True)
-
-    def scaled(i):
-        j = order[cols[i]:cols[i + 1]]
-        out[:, cols[i]:cols[i + 1]] = Tv[:, j] / norms[:, j]
-
-    for step in (product, norm, scaled):
-        threads.concurrently(lambda: step(0), lambda: step(1))
-    return out
+    return Eigen(w[order], v[:, order], lin)
 
 
 def sorted_order(w: np.ndarray, block: np.ndarray | None = None) -> np.ndarray:
