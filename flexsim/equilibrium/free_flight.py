@@ -370,8 +370,8 @@ class TrimSolver:
             if best is not None and (size <= self.POLISH * tol or not size <= self.CONTRACTION * last
                                      or it == max_iter + self.POLISH_STEPS):
                 z, size, at_z = best
-                if not at_z:  # the jacobian at the solution
-                    J = jacobian(z, par)[2]
+                if not at_z:  # the jacobian at the solution (a trim's, not a load step's: its linearization's point)
+                    J = (jacobian(z, par, solution=True) if rows is None and not project else jacobian(z, par))[2]
                 return z, J
             if it >= max_iter or not np.isfinite(size):
                 break
@@ -389,15 +389,22 @@ class TrimSolver:
                 return None
         return None
 
-    def _chain_jacobian(self, z, par):
+    def _chain_jacobian(self, z, par, solution: bool = False):
         """(dyn, kin, d[dyn; kin]/dz) from the model's jacobians (E, J, Bu at xdot = xd(x)): d dyn/dx =
-        (E dxd/dx - J)[rows], d dyn/du = -Bu[rows] (models with exact beams)."""
+        (E dxd/dx - J)[rows], d dyn/du = -Bu[rows] (models with exact beams). At a trim's ``solution`` the
+        mass matrix M(q) its linearization takes (linearize.operating_point) is evaluated beside the jacobian's
+        solve (model/functions.py keeps its last evaluation; the same numbers, 10 ms of CasADi's virtual machine
+        at 45 elements per wing beside 20 ms of numpy)."""
         lay, nu = self.model.layout, len(self.model.controls)
         x, u = z[: lay.n], z[lay.n : lay.n + nu]
         dxd = self._xd(x)[1]
+        fn = self.model.functions
+        args = (equilibrium_rates(self.model, x), x, u, np.zeros(self.model.n_wind), par[0:self.n_p])
         # at xdot = equilibrium_rates(x) (= xd(x)), the linearization's point: its blocks' last evaluation serves it
-        E, J, Bu = self.model.functions.dense("lin_states")(equilibrium_rates(self.model, x), x, u,
-                                                          np.zeros(self.model.n_wind), par[0:self.n_p])
+        if solution and fn.from_blocks:
+            E, J, Bu = fn.dense("lin_states")(*args, beside=lambda: fn.dense("kinetic")(x))
+        else:
+            E, J, Bu = fn.dense("lin_states")(*args)
         dyn, kin = (a.ravel() for a in self._resid(z, par))
         jac = np.zeros((self.n_dyn + self.kin_n, self.n_z))
         moving = self._moving  # the rows of dxd/dx that are not zero (R, Theta: only they move in a steady state)

@@ -200,11 +200,14 @@ class BlockJacobian:
         row, colind, shape = self._pattern[i]
         return sp.csc_matrix((self._data[i], row, colind), shape=shape)
 
-    def __call__(self, *args, winds: bool = True):
+    def __call__(self, *args, winds: bool = True, beside=None):
         """(E, J, Bu, Bw); ``winds`` False: (E, J, Bu), the winds' columns never formed (each column of the
         products is its own sum, so the others are the same numbers). The last evaluation is kept: a call at the
         same inputs (bit for bit: a trim's last jacobian and the linearization there) gives its numbers again
-        without evaluating the blocks, forming only the columns not formed yet."""
+        without evaluating the blocks, forming only the columns not formed yet. ``beside``: a call made once in
+        the caller's thread while the solve's halves run in theirs (CasADi work, which holds the GIL, beside the
+        solve's numpy, which does not: a trim's prefetch of its linearization's mass matrix); its result is
+        dropped."""
         new = [np.asarray(a, dtype=float).ravel() for a in args]
         if self._held is None or not all(np.array_equal(d, a) for d, a in zip(self._in, new)):
             for dst, a in zip(self._in, new):
@@ -215,7 +218,9 @@ class BlockJacobian:
         a, b, c = n_xd, n_xd + n_x, n_xd + n_x + n_u
         held = self._held
         if "states" not in held:
-            held["states"] = self._columns(0, c)
+            held["states"], beside = self._columns(0, c, beside), None
+        if beside is not None:
+            beside()
         R = held["states"]
         if not winds:
             return R[:, :a].copy(), -R[:, a:b], -R[:, b:c]
@@ -223,15 +228,18 @@ class BlockJacobian:
             held["winds"] = self._columns(c, c + n_w)
         return R[:, :a].copy(), -R[:, a:b], -R[:, b:c], -held["winds"]
 
-    def _columns(self, lo: int, hi: int) -> np.ndarray:
+    def _columns(self, lo: int, hi: int, beside=None) -> np.ndarray:
         """dr/dv's columns lo:hi from the blocks of the last evaluation. The solve's right-hand sides (forward: the
         columns of d_v the cuts read; adjoint: the rows of B_z) are independent, so they are solved in two halves
         side by side where that is worth a thread (flexsim/threads.py): each number is the same sum as in one
-        solve, bit for bit."""
+        solve, bit for bit. ``beside``: __call__'s, made here beside the solve (or before it, if there is none)."""
         Bv, Bz, Dv = (self._matrix(i) for i in range(3))
         R = Bv[:, lo:hi].toarray()
         rows, cols = self._rows, self._cols[(self._cols >= lo) & (self._cols < hi)]
+        first = [] if beside is None else [beside]  # concurrently's first call runs in this thread
         if not (rows.size and cols.size):
+            for f in first:
+                f()
             return R
         if "buffer" not in self._held:
             d = self._data[3]
@@ -245,7 +253,9 @@ class BlockJacobian:
                 for l0, l1, m in self._steps:
                     X[l0:l1] += m @ X
                 return Bz @ X
-            for p, BzX in zip(parts, threads.concurrently(*(lambda p=p: solved(p) for p in parts))):
+            solves = threads.concurrently(*first, *(lambda p=p: solved(p) for p in parts),
+                                          parallel=len(parts) > 1)[len(first):]
+            for p, BzX in zip(parts, solves):
                 R[:, cols[p] - lo] += BzX
         else:  # adjoint: W = dr/dz on the rows that read cuts, W^T = B_z^T + d_z^T W^T (the same for all columns)
             if "WT" not in self._held:
@@ -257,10 +267,14 @@ class BlockJacobian:
                     for l0, l1, m in self._steps:
                         WT[l0:l1] += m @ WT
                     return WT
-                self._held["WT"] = tuple(zip(parts, threads.concurrently(*(lambda p=p: solved(p) for p in parts))))
+                solves = threads.concurrently(*first, *(lambda p=p: solved(p) for p in parts),
+                                              parallel=len(parts) > 1)[len(first):]
+                self._held["WT"] = tuple(zip(parts, solves))
+                first = []
             DvT = Dv[:, lo:hi].T.tocsr()
             held = self._held["WT"]
-            products = threads.concurrently(*(lambda WT=WT: (DvT @ WT).T for _, WT in held))
+            products = threads.concurrently(*first, *(lambda WT=WT: (DvT @ WT).T for _, WT in held),
+                                            parallel=len(held) > 1)[len(first):]
             for (p, _), P in zip(held, products):
                 R[rows[p]] += P
         return R

@@ -56,6 +56,12 @@ class ModelFunctions:
         tag = hashlib.sha256(inspect.getsource(source).encode()).hexdigest()[:12]
         return self._get(f"{name}_{tag}", make)
 
+    @property
+    def from_blocks(self) -> bool:
+        """Whether lin's jacobians come from the cut form's blocks (dense("lin_states") then takes ``beside``:
+        block_jacobian.BlockJacobian.__call__)."""
+        return self._form is JacobianForm.BLOCKS
+
     def dense(self, name: str):
         """The function ``name`` ('lin', 'lin_states', 'dae', 'kinetic', 'outputs', ...) evaluated into dense numpy
         arrays. 'lin' is evaluated as its two parts, lin_states and lin_winds, each built when first asked for
@@ -63,18 +69,21 @@ class ModelFunctions:
         symbols.ChainBlocks) gives lin's arrays from its local blocks (lin_from_blocks: the same numbers from
         functions whose size grows linearly with the elements), where its form is BLOCKS (jacobian_form.JacobianRule:
         not where a panel lattice couples every point of a small model)."""
-        from .evaluate import DenseFunction
+        from .evaluate import DenseFunction, Remembered
 
         if name in ("lin", "lin_states") and self._form is JacobianForm.BLOCKS:
             blocks = self.lin_from_blocks()
-            return blocks if name == "lin" else (lambda *args: blocks(*args, winds=False))
+            return blocks if name == "lin" else (lambda *args, beside=None: blocks(*args, winds=False, beside=beside))
         if name == "lin":  # its two parts, each built when first asked for (lin_states, lin_winds)
             if "lin" not in self._dense:
                 states, winds = self.dense("lin_states"), self.dense("lin_winds")
                 self._dense["lin"] = lambda *args: states(*args) + winds(*args)
             return self._dense["lin"]
         if name not in self._dense:
-            self._dense[name] = DenseFunction(getattr(self, name)())
+            f = DenseFunction(getattr(self, name)())
+            # the mass matrix at a trim's solution: the trim evaluates it beside its last jacobian's solve
+            # (free_flight.py _chain_jacobian), its linearization reads it there
+            self._dense[name] = Remembered(f) if name == "kinetic" else f
         return self._dense[name]
 
     # ------------------------------------------------------------------ the residual and its jacobians
@@ -434,9 +443,9 @@ class PlacedFunctions:
         if name != "kinetic":
             return self._shared.dense(name)
         if self._dense_kinetic is None:
-            from .evaluate import DenseFunction
+            from .evaluate import DenseFunction, Remembered
 
-            self._dense_kinetic = DenseFunction(self.kinetic())
+            self._dense_kinetic = Remembered(DenseFunction(self.kinetic()))  # as ModelFunctions.dense's
         return self._dense_kinetic
 
     def __getattr__(self, name: str):
