@@ -1,14 +1,17 @@
-"""Independent numerical work side by side in threads (numpy's and scipy's compiled code releases the GIL).
+"""Independent numerical work side by side in threads (numpy's LAPACK and ufuncs and scipy.sparse's products release
+the GIL; scipy.linalg.eig's wrapper holds it, so stability/eigen.py takes numpy's dgeev; CasADi's evaluations hold it
+too: only numpy/scipy work gains from a thread).
 
 ``concurrently(f, g, ...)`` returns ``(f(), g(), ...)``: the first call runs in the caller's thread, each other one
-in a thread of its own, started here and joined before it returns (none outlives the call, whatever is raised).
-The calls must be independent (no call reads what another writes), so each result is what the call gives alone:
-the same numbers bit for bit as run one after the other, whatever the threads' timing. That holds with one BLAS
-thread per call (the command line, the benchmarks and the tests set OPENBLAS_NUM_THREADS / OMP_NUM_THREADS /
-MKL_NUM_THREADS to 1): a multi-threaded BLAS already spreads one call over the cores and may share them out
-differently between concurrent calls, so then (``ENABLED`` False: a variable unset or not 1) the calls run one after
-the other in the caller's thread, as they do where the work is small (``worth``: a thread's start costs about
-50 us). CasADi's evaluations hold the GIL: only numpy/scipy/LAPACK work is worth a thread.
+in a thread of its own, started here and joined before it returns (an interrupt raised during the join leaves a
+thread to finish its call alone, then end). The calls must be independent (no call writes what another reads), so
+each result is what the call gives alone: the same numbers bit for bit as one after the other, whatever the
+threads' timing. That holds with one BLAS thread per call (the command line, the benchmarks and the tests set
+OPENBLAS_NUM_THREADS / OMP_NUM_THREADS / MKL_NUM_THREADS to 1): a multi-threaded BLAS already spreads one call over
+the cores and may share them out differently between concurrent calls, so then (``ENABLED`` False: a variable unset
+or not 1 when this module is first imported, which the command line does after setting them) the calls run one
+after the other in the caller's thread, as they do where the work is small (``worth``: a thread's start costs about
+50 us).
 
 An exception of a call is raised after every thread has ended, the first call's in argument order first.
 """
