@@ -151,8 +151,8 @@ def test_the_registries_name_what_the_files_may_say():
 
 
 @pytest.mark.parametrize("package, allowed", [
-    ("flexsim.stability", {"flexsim.linear.*", "flexsim.errors", "flexsim.numerics", "flexsim.atmosphere",
-                           "flexsim.spec", "flexsim.spec.types"}),
+    ("flexsim.stability", {"flexsim.linear.*", "flexsim.errors", "flexsim.numerics", "flexsim.threads",
+                           "flexsim.atmosphere", "flexsim.spec", "flexsim.spec.types"}),
     ("flexsim.linear", {"flexsim.errors", "flexsim.numerics", "flexsim.atomic", "flexsim.aero",
                         "flexsim.aero.strip_transfer", "flexsim.aero.lift_deficiency"}),
 ])
