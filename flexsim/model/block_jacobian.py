@@ -26,6 +26,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .symbols import ModelSymbols
+from .template_jacobian import forward_jacobian
 
 
 def block_function(sym: ModelSymbols) -> ca.Function:
@@ -36,7 +37,9 @@ def block_function(sym: ModelSymbols) -> ca.Function:
     b = sym.blocks
     v = ca.vertcat(sym.xdot, sym.x, sym.u, sym.w)
     nv, vz = v.numel(), ca.vertcat(v, b.z)
-    JB, JD = _arrow_jacobian(b.residual, vz), _arrow_jacobian(b.definitions, vz)
+    # the loads' definitions by their units' templates (template_jacobian.py: the same expressions, built once
+    # per kind of unit: a strip's loads, a mass point's)
+    JB, JD = _arrow_jacobian(b.residual, vz), _arrow_jacobian(b.definitions, vz, b.units or None)
     at, leaf = 0, np.zeros(b.z.numel(), bool)
     for g, n in b.sizes.items():
         leaf[at:at + n] = g == "load"
@@ -90,20 +93,22 @@ def _by_level(sp_dz: ca.Sparsity) -> np.ndarray:
     return np.argsort(_levels(sp_dz), kind="stable")
 
 
-def _arrow_jacobian(expr, wrt):
+def _arrow_jacobian(expr, wrt, units=None):
     """ca.jacobian(expr, wrt) with its dense rows (the body's equations: sums of every load) taken apart: with
     them, no two columns could share a seed (and no two rows, where every row reads the body states), so
     CasADi's colouring would seed each column alone; without them the sparse rows colour well, the few dense
     ones take a seed each in reverse mode (the arrowhead pattern). The sparse rows' jacobian is
-    ``_split_forward``'s (the same expressions as CasADi's one call)."""
+    ``_split_forward``'s (the same expressions as CasADi's one call); ``units`` (one per row, or None) as
+    template_jacobian.forward_jacobian takes them, for the rows differentiated in forward mode."""
     counts = np.diff(np.asarray(ca.jacobian_sparsity(expr, wrt).T.colind()))  # nonzeros per row
     if not counts.size:
         return ca.jacobian(expr, wrt)
     dense = counts > 8 * max(float(np.median(counts)), 1.0) + 16
     if not dense.any() or dense.all():
-        return _split_forward(expr, wrt, counts)
+        return _split_forward(expr, wrt, counts, units)
     thin, thick = np.flatnonzero(~dense), np.flatnonzero(dense)
-    J = ca.vertcat(_split_forward(expr[thin.tolist()], wrt, counts[thin]), ca.jacobian(expr[thick.tolist()], wrt))
+    J = ca.vertcat(_split_forward(expr[thin.tolist()], wrt, counts[thin], None if units is None else
+                                  np.asarray(units)[thin]), ca.jacobian(expr[thick.tolist()], wrt))
     order = np.argsort(np.concatenate([thin, thick]))
     return J[order.tolist(), :]
 
@@ -115,7 +120,7 @@ def _arrow_jacobian(expr, wrt):
 AD_WEIGHT, FORWARD_BATCH = 0.33, 64
 
 
-def _split_forward(expr, wrt, counts):
+def _split_forward(expr, wrt, counts, units=None):
     """ca.jacobian(expr, wrt), the same expressions, cheaper where CasADi takes forward mode: a few rows with many
     nonzeros (the force rows of the body, sums of every strip's load: 300 at 45 elements per wing) set the number
     of forward directions (colours) for every row, and each direction is a sweep over the whole graph (8 s of
@@ -123,17 +128,20 @@ def _split_forward(expr, wrt, counts):
     with their many directions and the others the large graph with few. A forward-mode derivative of one output
     is the same expression whichever outputs are differentiated with it (the seeds of one colour never meet in a
     row that reads them), so the numbers are the same bit for bit. Where CasADi's pick of the mode is not clearly
-    forward (within 10 % of its threshold), or no row is wide, the one call."""
+    forward (within 10 % of its threshold), or no row is wide, the one call. With ``units`` (one per row: see
+    template_jacobian.py), the rows in forward mode of a unit by their templates: the same expressions."""
     wide = counts > max(FORWARD_BATCH, 2 * float(np.median(counts)))
-    if not wide.any() or wide.all():
+    if (not wide.any() or wide.all()) and units is None:
         return ca.jacobian(expr, wrt)
     sp = ca.jacobian_sparsity(expr, wrt)
     forward, reverse = sp.uni_coloring(sp.T).size2(), sp.T.uni_coloring(sp).size2()
     if not 1.1 * AD_WEIGHT * forward < (1 - AD_WEIGHT) * reverse:
         return ca.jacobian(expr, wrt)
+    units = np.full(counts.size, -1) if units is None else np.asarray(units)
+    if not wide.any() or wide.all():  # CasADi's one call is in forward mode (above)
+        return forward_jacobian(expr, wrt, units, sp)
     a, b = np.flatnonzero(wide), np.flatnonzero(~wide)
-    fwd = {"allow_reverse": False}
-    J = ca.vertcat(ca.jacobian(expr[a.tolist()], wrt, fwd), ca.jacobian(expr[b.tolist()], wrt, fwd))
+    J = ca.vertcat(forward_jacobian(expr[a.tolist()], wrt, units[a]), forward_jacobian(expr[b.tolist()], wrt, units[b]))
     return J[np.argsort(np.concatenate([a, b])).tolist(), :]
 
 

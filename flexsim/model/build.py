@@ -374,7 +374,7 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
         r_z, d_z = ((ca.substitute(e, alpha_eff, aeff_z) for e in (r_core, z_def)) if opened else (r_core, z_def))
         z_val, (r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, nodes_all) = ca.substitute_inplace(
             [z_cut], [z_def], [r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, nodes_all], False)
-        blocks = ChainBlocks(z_cut, d_z, r_z, z_val[0], dict(zip(CUT_GROUPS, z_sizes)))
+        blocks = ChainBlocks(z_cut, d_z, r_z, z_val[0], dict(zip(CUT_GROUPS, z_sizes)), pm.cuts.units())
         mk_exprs = ca.substitute(mk_exprs, [z_cut], [z_val[0]])  # (apart: the lists above as before)
     strip_r = [strip_all[:, i] for i in range(strip_all.shape[1])]
     # each open input's closure (strips: alpha_eff = C z + D alpha_qs by the lag states, or alpha_qs)

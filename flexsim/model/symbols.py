@@ -69,13 +69,15 @@ class ChainBlocks:
     p, z) with the cut symbols z (the beams' node states and resultants), ``definitions`` = d(xdot, x, u, w, p, z)
     with z = d (each entry reading only the z before it), both with every open input closed; ``values`` z of the
     model's symbols (z eliminated), for evaluating the blocks' jacobians (model/block_jacobian.py); ``sizes``
-    how many z of each group (cuts.GROUPS: chain, state, load, force) in their order."""
+    how many z of each group (cuts.GROUPS: chain, state, load, force) in their order; ``units`` each z's unit
+    (cuts.Cuts.units: the loads of one section share one; -1 none)."""
 
     z: ca.SX
     definitions: ca.SX
     residual: ca.SX
     values: ca.SX
     sizes: dict
+    units: tuple = ()
 
 
 @dataclass(frozen=True)

@@ -27,9 +27,13 @@ class Cuts:
     def __init__(self):
         self._sym: dict[str, list] = {g: [] for g in GROUPS}
         self._def: dict[str, list] = {g: [] for g in GROUPS}
+        self._unit: dict[str, list] = {g: [] for g in GROUPS}
+        self._unit_ids: dict = {}
 
-    def __call__(self, expr, group: str):
-        """``expr`` with each of its non-constant entries replaced by a new cut symbol of ``group``."""
+    def __call__(self, expr, group: str, unit=None):
+        """``expr`` with each of its non-constant entries replaced by a new cut symbol of ``group``; ``unit`` (any
+        hashable key, e.g. a point's section) says which cuts are made by one piece of the model (a strip's
+        loads), whose definitions block_jacobian.py differentiates as one (``units``)."""
         expr = ca.SX(expr)
         nz = expr.nonzeros()
         out = []
@@ -40,6 +44,7 @@ class Cuts:
             s = ca.SX.sym(f"z_{group}{len(self._sym[group])}")
             self._sym[group].append(s)
             self._def[group].append(e)
+            self._unit[group].append(self._unit_ids.setdefault(unit, len(self._unit_ids)) if unit is not None else -1)
             out.append(s)
         return ca.SX(expr.sparsity(), ca.vertcat(*out)) if out else expr
 
@@ -54,3 +59,8 @@ class Cuts:
         defs = [d for g in GROUPS for d in self._def[g]]
         sizes = tuple(len(self._sym[g]) for g in GROUPS)
         return (ca.vertcat(*syms), ca.vertcat(*defs), sizes) if syms else (ca.SX(0, 1), ca.SX(0, 1), sizes)
+
+    def units(self) -> tuple[int, ...]:
+        """Each cut's unit (in ``ordered``'s order): the index of its ``unit`` key in the order the keys first came,
+        -1 for a cut made without one."""
+        return tuple(u for g in GROUPS for u in self._unit[g])

@@ -53,7 +53,7 @@ def _held(load, at):
     """A load on an implicit point (an exact beam's) as cut symbols of its own where the point map cuts its
     recursions (structure/cuts.py): the body's equations and the beam's recursion then read it locally."""
     if isinstance(at, Point) and at.implicit and getattr(at.owner, "cuts", None) is not None:
-        return at.owner.cuts(load, "load")
+        return at.owner.cuts(load, "load", at.key[0:2])  # one unit per section (a strip's loads, a mass point's)
     return load
 
 
