@@ -37,9 +37,10 @@ def block_function(sym: ModelSymbols) -> ca.Function:
     b = sym.blocks
     v = ca.vertcat(sym.xdot, sym.x, sym.u, sym.w)
     nv, vz = v.numel(), ca.vertcat(v, b.z)
-    # the loads' definitions by their units' templates (template_jacobian.py: the same expressions, built once
-    # per kind of unit: a strip's loads, a mass point's)
-    JB, JD = _arrow_jacobian(b.residual, vz), _arrow_jacobian(b.definitions, vz, b.units or None)
+    # the rows of a unit by their kind's template (template_jacobian.py: the same expressions, built once per kind
+    # of unit: a section's loads, an element's generalized forces, a strip's lag equations)
+    JB = _arrow_jacobian(b.residual, vz, b.residual_units or None)
+    JD = _arrow_jacobian(b.definitions, vz, b.units or None)
     at, leaf = 0, np.zeros(b.z.numel(), bool)
     for g, n in b.sizes.items():
         leaf[at:at + n] = g == "load"

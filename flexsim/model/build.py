@@ -374,7 +374,8 @@ def build_model(spec: AircraftSpec, aero: str = "QS", n_peters: int = 6, apparen
         r_z, d_z = ((ca.substitute(e, alpha_eff, aeff_z) for e in (r_core, z_def)) if opened else (r_core, z_def))
         z_val, (r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, nodes_all) = ca.substitute_inplace(
             [z_cut], [z_def], [r_core, alpha_qs, U_all, T, out_all, load_vec, strip_all, nodes_all], False)
-        blocks = ChainBlocks(z_cut, d_z, r_z, z_val[0], dict(zip(CUT_GROUPS, z_sizes)), pm.cuts.units())
+        blocks = ChainBlocks(z_cut, d_z, r_z, z_val[0], dict(zip(CUT_GROUPS, z_sizes)), pm.cuts.units(),
+                             _residual_units(st, r_z.numel(), len(rows), [b.rows for b in built]))
         mk_exprs = ca.substitute(mk_exprs, [z_cut], [z_val[0]])  # (apart: the lists above as before)
     strip_r = [strip_all[:, i] for i in range(strip_all.shape[1])]
     # each open input's closure (strips: alpha_eff = C z + D alpha_qs by the lag states, or alpha_qs)
@@ -422,6 +423,32 @@ def placed_model(family: Model, spec: AircraftSpec) -> Model:
     model = replace(family, spec=spec, structure=st, placement_values=placement.values(st), description=None)
     model.description = describe(model)
     return model
+
+
+def _residual_units(st, n_rows: int, n_core: int, aero_rows: list) -> tuple[int, ...]:
+    """Each residual row's unit (symbols.ChainBlocks.residual_units): the generalized forces of one element of an
+    exact beam (its part's dof_elements), the rows of one entry of an aerodynamic part's own rows (a strip's lag
+    equations); -1 the others. The residual's rows: R, Theta, F, M (3 each), q and qd (n_q each, with elastic
+    coordinates: ``n_core`` the blocks of these), then the parts' rows in order."""
+    if n_core != (6 if st.n_q else 4):
+        raise ValueError("residual units: the residual's blocks are not R, Theta, F, M, q, qd")
+    units, n_units = np.full(n_rows, -1, dtype=np.int64), 0
+    if st.n_q:
+        qd0, cols = 12 + st.n_q, np.arange(st.n_q)
+        for cs in st.components:
+            el = cs.part.dof_elements(cs.component)
+            if el is not None:
+                units[qd0 + cols[st.cols(cs.component.name)]] = n_units + np.asarray(el)
+                n_units += int(np.max(el, initial=-1)) + 1
+    at = 12 + (2 * st.n_q if st.n_q else 0)
+    for rows in aero_rows:
+        for row in rows:
+            units[at:at + row.numel()] = n_units
+            n_units += 1
+            at += row.numel()
+    if at != n_rows:
+        raise ValueError("residual units: the rows do not add up")
+    return tuple(units.tolist())
 
 
 def _closure(opened, alpha_qs, x, layout):

@@ -70,7 +70,8 @@ class ChainBlocks:
     with z = d (each entry reading only the z before it), both with every open input closed; ``values`` z of the
     model's symbols (z eliminated), for evaluating the blocks' jacobians (model/block_jacobian.py); ``sizes``
     how many z of each group (cuts.GROUPS: chain, state, load, force) in their order; ``units`` each z's unit
-    (cuts.Cuts.units: the loads of one section share one; -1 none)."""
+    (cuts.Cuts.units: the loads of one section share one; -1 none), ``residual_units`` each residual row's (an
+    element's generalized forces, a strip's lag equations; -1 none): template_jacobian.py."""
 
     z: ca.SX
     definitions: ca.SX
@@ -78,6 +79,7 @@ class ChainBlocks:
     values: ca.SX
     sizes: dict
     units: tuple = ()
+    residual_units: tuple = ()
 
 
 @dataclass(frozen=True)

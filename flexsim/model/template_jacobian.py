@@ -63,18 +63,26 @@ def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, sparsity: ca.Sparsity | Non
         kinds.setdefault(("\n".join(lines), d), []).append((rows, syms, consts, f))
     r_all, c_all, nz_all = [], [], []
     for (_, d), members in kinds.items():
-        jt = _template_jacobian(members[0][3], len(members[0][2]), [j for j, x in enumerate(d) if x])
-        if jt is None:
+        baked = _baked(members[0][3]) if len(members) > 1 else None
+        if baked is None:
             loose += [m[0] for m in members]
             continue
-        fn, Jr, Jc = jt
         dvars = [j for j, x in enumerate(d) if x]
+        same: dict[tuple, list] = {}  # the members by the values of their baked constants
         for rows, syms, consts, f in members:
-            cols = np.array([col_of[syms[j].element_hash()] for j in dvars], dtype=np.int64)
-            r_all.append(rows[Jr])
-            c_all.append(cols[Jc])
-            values = np.array([f.instruction_constant(k) for k in consts], dtype=float).reshape(-1, 1)
-            nz_all.append(fn(ca.vertcat(*syms), ca.DM(values)))
+            values = np.array([f.instruction_constant(k) for k in consts], dtype=float)
+            same.setdefault(tuple(values[baked].tolist()), []).append((rows, syms, values))
+        for kept, group in same.items():
+            if len(group) < 2:  # a template of one would cost more than CasADi's derivative
+                loose += [g[0] for g in group]
+                continue
+            fn, Jr, Jc = _template_jacobian(members[0][3], baked, kept, dvars)
+            lifted = np.setdiff1d(np.arange(len(members[0][2])), baked)
+            for rows, syms, values in group:
+                cols = np.array([col_of[syms[j].element_hash()] for j in dvars], dtype=np.int64)
+                r_all.append(rows[Jr])
+                c_all.append(cols[Jc])
+                nz_all.append(fn(ca.vertcat(*syms), ca.DM(values[lifted].reshape(-1, 1))))
     rest = np.concatenate(loose)
     if rest.size:
         Jrest = ca.jacobian(expr[rest.tolist()], wrt, _FORWARD)
@@ -93,29 +101,56 @@ def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, sparsity: ca.Sparsity | Non
     return J
 
 
-def _template_jacobian(f: ca.Function, n_const: int, dvars: list[int]):
-    """(function (inputs, constants) -> the jacobian's nonzeros, their rows, their columns): ``f``'s algorithm
-    rebuilt with its constants as inputs, differentiated in forward mode in the inputs ``dvars``; None where it
-    has an operation outside ``_SAFE``."""
-    xs, cs = ca.SX.sym("x", f.nnz_in(0)), ca.SX.sym("c", n_const)
-    work, outs, k_const = {}, {}, 0
+def _baked(f: ca.Function):
+    """The constants of ``f`` (their order in its algorithm) that its template keeps as numbers: those an operation
+    other than +, -, * reads (a divisor's inverse, for one, CasADi folds into a constant as it differentiates, and
+    a product with the inverse of a symbol becomes a division: other rounding); None where ``f`` has an operation
+    outside ``_SAFE``."""
+    const_at, baked, k_const = {}, set(), 0  # work variable -> the constant it holds
     for k in range(f.n_instructions()):
         op, i, o = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
         if op == ca.OP_CONST:
-            work[o[0]] = cs[k_const]
+            const_at[o[0]] = k_const
+            k_const += 1
+            continue
+        if op == ca.OP_OUTPUT:
+            continue
+        if op != ca.OP_INPUT:
+            if op not in _SAFE:
+                return None
+            if op not in (ca.OP_ADD, ca.OP_SUB, ca.OP_MUL):
+                baked.update(const_at[j] for j in i if j in const_at)
+        const_at.pop(o[0], None)
+    return sorted(baked)
+
+
+def _template_jacobian(f: ca.Function, baked: list[int], kept: tuple, dvars: list[int]):
+    """(function (inputs, lifted constants) -> the jacobian's nonzeros, their rows, their columns): ``f``'s
+    algorithm rebuilt with its constants as inputs but the ``baked`` ones (their values ``kept``), differentiated
+    in forward mode in the inputs ``dvars``."""
+    n_const = sum(f.instruction_id(k) == ca.OP_CONST for k in range(f.n_instructions()))
+    xs, cs = ca.SX.sym("x", f.nnz_in(0)), ca.SX.sym("c", n_const - len(baked))
+    value = dict(zip(baked, kept))
+    work, outs, k_const, k_lift = {}, {}, 0, 0
+    for k in range(f.n_instructions()):
+        op, i, o = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
+        if op == ca.OP_CONST:
+            if k_const in value:
+                work[o[0]] = ca.SX(value[k_const])
+            else:
+                work[o[0]] = cs[k_lift]
+                k_lift += 1
             k_const += 1
         elif op == ca.OP_INPUT:
             work[o[0]] = xs[i[1]]
         elif op == ca.OP_OUTPUT:
             outs[o[1]] = work[i[0]]
-        elif op not in _SAFE:
-            return None
         elif len(i) == 2:
             work[o[0]] = ca.SX.binary(op, work[i[0]], work[i[1]])
         else:
             work[o[0]] = ca.SX.unary(op, work[i[0]])
     if len(outs) != f.nnz_out(0):
-        return None
+        raise RuntimeError("template_jacobian: an output without its instruction")
     J = ca.jacobian(ca.vertcat(*[outs[j] for j in range(f.nnz_out(0))]), xs[dvars], _FORWARD)
     rows, cols = (np.asarray(a, dtype=np.int64) for a in J.sparsity().get_triplet())
     return ca.Function("template_jacobian", [xs, cs], [J.nz[:] if J.nnz() else ca.SX(0, 1)]), rows, cols

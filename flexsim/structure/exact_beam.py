@@ -69,6 +69,10 @@ class ExactBeam(StructurePart):
         beam = StrainBeam.of(c)
         return [Dof(f"{m}{k + 1}", m) for m in beam.motions for k in range(beam.n_elements)]
 
+    def dof_elements(self, c) -> np.ndarray:
+        beam = StrainBeam.of(c)
+        return np.tile(np.arange(beam.n_elements), len(beam.motions))  # dofs: motion by motion, element by element
+
     def numbers(self, c) -> StrainBeam:
         """Its elements (strain_beam.StrainBeam), made once per model build."""
         return StrainBeam.of(c)

@@ -194,6 +194,12 @@ class StructurePart(ABC):
         """The span stations of its nodes (reported positions, drawn stations), or None."""
         return None
 
+    def dof_elements(self, c) -> np.ndarray | None:
+        """The element (0, 1, ...) of each of its dofs (``dofs``' order) where its coordinates are an element's
+        own (an exact beam's strains), or None: which generalized-force rows are one piece of the model
+        (model/template_jacobian.py)."""
+        return None
+
     # ---------------------------------------------------------------- symbols (points.py)
     @abstractmethod
     def point(self, pm, name: str, s: float, delta: np.ndarray) -> Point:

@@ -307,7 +307,8 @@ class StrainBeam:
             p.append(p[k] + L * st[k] * ca.mtimes(Lam[k], g))
             Lam.append(ca.mtimes(Lam[k], E))
             if cut is not None:
-                p[k + 1], Lam[k + 1] = cut(p[k + 1], "chain"), cut(Lam[k + 1], "chain")
+                unit = ("chain", id(self), k)  # one node's cuts: one piece (model/template_jacobian.py)
+                p[k + 1], Lam[k + 1] = cut(p[k + 1], "chain", unit), cut(Lam[k + 1], "chain", unit)
         return Lam, p, th, st
 
     def states(self, local: ca.Function, q, qd, qdd, cut=None) -> tuple[list[SectionState], list, list, list]:
@@ -319,7 +320,8 @@ class StrainBeam:
         for k, L in enumerate(np.diff(self.s)):
             S = out[k].advance(local(th[k], thd[k], thdd[k]), float(L), st[k])
             if cut is not None:
-                S = SectionState(*(cut(v, "state") for v in (S.Lam, S.p, S.om, S.omd, S.pd, S.pdd)))
+                unit = ("state", id(self), k)
+                S = SectionState(*(cut(v, "state", unit) for v in (S.Lam, S.p, S.om, S.omd, S.pd, S.pdd)))
             out.append(S)
         return out, th, thd, thdd, st
 
@@ -377,7 +379,8 @@ class StrainBeam:
                 M = M + m + ca.cross(sigma * st[k] * a + d, f)
                 F = F + f
             if cut is not None and k > 0:
-                F, M = cut(F, "force"), cut(M, "force")
+                unit = ("force", id(self), k)
+                F, M = cut(F, "force", unit), cut(M, "force", unit)
             Qth[k], Qe[k] = Qk, Qek
         Q = [None] * self.n
         for mo in self.motions:
