@@ -32,7 +32,7 @@ def test_forward_jacobian_is_casadis_bit_for_bit(monkeypatch):
     e, x, p, units = _pieces()
     made = []
     build = template_jacobian._template_jacobian
-    monkeypatch.setattr(template_jacobian, "_template_jacobian", lambda *a: made.append(a[1]) or build(*a))
+    monkeypatch.setattr(template_jacobian, "_template_jacobian", lambda *a: made.append(a[2]) or build(*a))
     J = forward_jacobian(e, x, units)
     assert len(made) >= 3 and any(made)  # templates made, some with divisors kept as numbers
     ref = ca.jacobian(e, x, {"allow_reverse": False})

@@ -101,12 +101,13 @@ def _arrow_jacobian(expr, wrt, units=None):
     ones take a seed each in reverse mode (the arrowhead pattern). The sparse rows' jacobian is
     ``_split_forward``'s (the same expressions as CasADi's one call); ``units`` (one per row, or None) as
     template_jacobian.forward_jacobian takes them, for the rows differentiated in forward mode."""
-    counts = np.diff(np.asarray(ca.jacobian_sparsity(expr, wrt).T.colind()))  # nonzeros per row
+    sparsity = ca.jacobian_sparsity(expr, wrt)
+    counts = np.diff(np.asarray(sparsity.T.colind()))  # nonzeros per row
     if not counts.size:
         return ca.jacobian(expr, wrt)
     dense = counts > 8 * max(float(np.median(counts)), 1.0) + 16
     if not dense.any() or dense.all():
-        return _split_forward(expr, wrt, counts, units)
+        return _split_forward(expr, wrt, counts, units, sparsity)
     thin, thick = np.flatnonzero(~dense), np.flatnonzero(dense)
     J = ca.vertcat(_split_forward(expr[thin.tolist()], wrt, counts[thin], None if units is None else
                                   np.asarray(units)[thin]), ca.jacobian(expr[thick.tolist()], wrt))
@@ -121,7 +122,7 @@ def _arrow_jacobian(expr, wrt, units=None):
 AD_WEIGHT, FORWARD_BATCH = 0.33, 64
 
 
-def _split_forward(expr, wrt, counts, units=None):
+def _split_forward(expr, wrt, counts, units=None, sparsity=None):
     """ca.jacobian(expr, wrt), the same expressions, cheaper where CasADi takes forward mode: a few rows with many
     nonzeros (the force rows of the body, sums of every strip's load: 300 at 45 elements per wing) set the number
     of forward directions (colours) for every row, and each direction is a sweep over the whole graph (8 s of
@@ -130,11 +131,12 @@ def _split_forward(expr, wrt, counts, units=None):
     is the same expression whichever outputs are differentiated with it (the seeds of one colour never meet in a
     row that reads them), so the numbers are the same bit for bit. Where CasADi's pick of the mode is not clearly
     forward (within 10 % of its threshold), or no row is wide, the one call. With ``units`` (one per row: see
-    template_jacobian.py), the rows in forward mode of a unit by their templates: the same expressions."""
+    template_jacobian.py), the rows in forward mode of a unit by their templates: the same expressions;
+    ``sparsity`` the jacobian's, if known."""
     wide = counts > max(FORWARD_BATCH, 2 * float(np.median(counts)))
     if (not wide.any() or wide.all()) and units is None:
         return ca.jacobian(expr, wrt)
-    sp = ca.jacobian_sparsity(expr, wrt)
+    sp = ca.jacobian_sparsity(expr, wrt) if sparsity is None else sparsity
     forward, reverse = sp.uni_coloring(sp.T).size2(), sp.T.uni_coloring(sp).size2()
     if not 1.1 * AD_WEIGHT * forward < (1 - AD_WEIGHT) * reverse:
         return ca.jacobian(expr, wrt)
@@ -142,7 +144,9 @@ def _split_forward(expr, wrt, counts, units=None):
     if not wide.any() or wide.all():  # CasADi's one call is in forward mode (above)
         return forward_jacobian(expr, wrt, units, sp)
     a, b = np.flatnonzero(wide), np.flatnonzero(~wide)
-    J = ca.vertcat(forward_jacobian(expr[a.tolist()], wrt, units[a]), forward_jacobian(expr[b.tolist()], wrt, units[b]))
+    pattern = ca.DM(sp, 1.0)  # the rows' sparsity, for the templates' check
+    J = ca.vertcat(*(forward_jacobian(expr[r.tolist()], wrt, units[r], pattern[r.tolist(), :].sparsity())
+                     for r in (a, b)))
     return J[np.argsort(np.concatenate([a, b])).tolist(), :]
 
 

@@ -44,7 +44,7 @@ def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, sparsity: ca.Sparsity | Non
     ``sparsity`` the jacobian's (ca.jacobian_sparsity), if known."""
     units = np.asarray(units, dtype=np.int64)
     n_rows, n_cols = expr.numel(), wrt.numel()
-    col_of = {wrt[i].element_hash(): i for i in range(n_cols)}
+    col_of = {w.element_hash(): i for i, w in enumerate(ca.vertsplit(wrt))}
     kinds: dict[tuple, list] = {}  # (algorithm text, which inputs are in wrt) -> the units of that kind
     loose = [np.flatnonzero(units < 0)]  # rows CasADi differentiates itself
     for u in np.unique(units[units >= 0]):
@@ -63,7 +63,8 @@ def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, sparsity: ca.Sparsity | Non
         kinds.setdefault(("\n".join(lines), d), []).append((rows, syms, consts, f))
     r_all, c_all, nz_all = [], [], []
     for (_, d), members in kinds.items():
-        baked = _baked(members[0][3]) if len(members) > 1 else None
+        algorithm = _algorithm(members[0][3]) if len(members) > 1 else None
+        baked = _baked(algorithm) if algorithm is not None else None
         if baked is None:
             loose += [m[0] for m in members]
             continue
@@ -76,7 +77,7 @@ def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, sparsity: ca.Sparsity | Non
             if len(group) < 2:  # a template of one would cost more than CasADi's derivative
                 loose += [g[0] for g in group]
                 continue
-            fn, Jr, Jc = _template_jacobian(members[0][3], baked, kept, dvars)
+            fn, Jr, Jc = _template_jacobian(members[0][3], algorithm, baked, kept, dvars)
             lifted = np.setdiff1d(np.arange(len(members[0][2])), baked)
             for rows, syms, values in group:
                 cols = np.array([col_of[syms[j].element_hash()] for j in dvars], dtype=np.int64)
@@ -101,14 +102,18 @@ def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, sparsity: ca.Sparsity | Non
     return J
 
 
-def _baked(f: ca.Function):
-    """The constants of ``f`` (their order in its algorithm) that its template keeps as numbers: those an operation
+def _algorithm(f: ca.Function) -> list[tuple]:
+    """(operation, inputs, outputs) of each instruction of ``f``."""
+    return [(f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)) for k in range(f.n_instructions())]
+
+
+def _baked(algorithm: list[tuple]):
+    """The constants of an algorithm (their order in it) that its template keeps as numbers: those an operation
     other than +, -, * reads (a divisor's inverse, for one, CasADi folds into a constant as it differentiates, and
-    a product with the inverse of a symbol becomes a division: other rounding); None where ``f`` has an operation
+    a product with the inverse of a symbol becomes a division: other rounding); None where it has an operation
     outside ``_SAFE``."""
     const_at, baked, k_const = {}, set(), 0  # work variable -> the constant it holds
-    for k in range(f.n_instructions()):
-        op, i, o = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
+    for op, i, o in algorithm:
         if op == ca.OP_CONST:
             const_at[o[0]] = k_const
             k_const += 1
@@ -124,25 +129,25 @@ def _baked(f: ca.Function):
     return sorted(baked)
 
 
-def _template_jacobian(f: ca.Function, baked: list[int], kept: tuple, dvars: list[int]):
+def _template_jacobian(f: ca.Function, algorithm: list[tuple], baked: list[int], kept: tuple, dvars: list[int]):
     """(function (inputs, lifted constants) -> the jacobian's nonzeros, their rows, their columns): ``f``'s
-    algorithm rebuilt with its constants as inputs but the ``baked`` ones (their values ``kept``), differentiated
-    in forward mode in the inputs ``dvars``."""
-    n_const = sum(f.instruction_id(k) == ca.OP_CONST for k in range(f.n_instructions()))
+    algorithm (``_algorithm``) rebuilt with its constants as inputs but the ``baked`` ones (their values
+    ``kept``), differentiated in forward mode in the inputs ``dvars``."""
+    n_const = sum(op == ca.OP_CONST for op, _, _ in algorithm)
     xs, cs = ca.SX.sym("x", f.nnz_in(0)), ca.SX.sym("c", n_const - len(baked))
+    x_k, c_k = ca.vertsplit(xs), ca.vertsplit(cs)  # their entries (one call, not one per entry)
     value = dict(zip(baked, kept))
     work, outs, k_const, k_lift = {}, {}, 0, 0
-    for k in range(f.n_instructions()):
-        op, i, o = f.instruction_id(k), f.instruction_input(k), f.instruction_output(k)
+    for op, i, o in algorithm:
         if op == ca.OP_CONST:
             if k_const in value:
                 work[o[0]] = ca.SX(value[k_const])
             else:
-                work[o[0]] = cs[k_lift]
+                work[o[0]] = c_k[k_lift]
                 k_lift += 1
             k_const += 1
         elif op == ca.OP_INPUT:
-            work[o[0]] = xs[i[1]]
+            work[o[0]] = x_k[i[1]]
         elif op == ca.OP_OUTPUT:
             outs[o[1]] = work[i[0]]
         elif len(i) == 2:
