@@ -17,7 +17,7 @@ from functools import cached_property
 
 import casadi as ca
 import numpy as np
-from scipy.linalg.lapack import dgesv
+from scipy.linalg.lapack import dgesv, dgetrs
 
 from ..aero.gusts import OneMinusCosine, wind_array, wind_at
 from ..errors import AnalysisError, NotConverged, SingularMatrix
@@ -327,7 +327,7 @@ class ExponentialMarcher:
         X3 = X[1:].reshape(done, K, n)
         # y_{j+1} = Phi y_j + I1 N_n + (Gb/K) dN + j (I1/K) dN for every step at once (EtdCoefficients)
         alpha = Nn @ c.I1.T + dN @ (c.Gb.T / K)
-        beta = dN @ (c.I1.T / K)
+        beta = dN @ (c.I1.T / K) if K > 2 else None  # first added at j = 1: none for K <= 2 samples per step
         PhiT = c.Phi.T
         cur, nxt = Ystart[:done].copy(), np.empty((done, n))
         for j in range(K - 1):
@@ -518,6 +518,7 @@ class ResidualRhs:
         mask = np.ones(lay.n, bool) if sim.free is None else np.isin(np.arange(lay.n), sim.free)
         mask[lay.groups["R"]] = True
         self.free = np.flatnonzero(mask)
+        self._all_free = self.free.size == lay.n  # then d[self.free] is d itself
         self.dyn = dynamic_rows(lay, sim.free)
         self.other = np.setdiff1d(self.free, self.dyn)
         u0 = self.u_const if self.u_const is not None else sim.controls_at(0.0)[0]
@@ -594,16 +595,16 @@ class ResidualRhs:
             self.lu, self.block = sla.lu_factor(E[np.ix_(f, f)]), False
 
     def _correction(self, r: np.ndarray) -> np.ndarray:
-        """E_0^-1 r over the free states (in their order)."""
-        from scipy.linalg import lu_solve
-
+        """E_0^-1 r over the free states (in their order). LAPACK's getrs on the LU straight (what
+        scipy.linalg.lu_solve calls, without its per-call checks and batching wrapper: the same numbers)."""
+        lu, piv = self.lu
         if not self.block:
-            return lu_solve(self.lu, r[self.free], check_finite=False)
+            return _solve_lu(lu, piv, r[self.free])
         d = np.empty_like(r)
         d[self.other] = r[self.other]
         rd = r[self.dyn] if self.Edo is None else r[self.dyn] - self.Edo @ r[self.other]
-        d[self.dyn] = lu_solve(self.lu, rd, check_finite=False)
-        return d[self.free]
+        d[self.dyn] = _solve_lu(lu, piv, rd)
+        return d if self._all_free else d[self.free]
 
     def _linear(self, x, ins):
         """A x + B [u; w] in the free rows (self._rows: the dynamic rows, dense, then the others, sparse: the
@@ -674,6 +675,14 @@ class ResidualRhs:
             if attempt == 0:  # diverging or too slow: E(x) itself, once
                 self._factorize(x, u, w)
         raise NotConverged(f"the mass-matrix iteration did not converge at t = {t:.6g} s")
+
+
+def _solve_lu(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """x with A x = b from scipy.linalg.lu_factor's (lu, piv) by LAPACK getrs (b, a fresh array, overwritten)."""
+    x, info = dgetrs(lu, piv, b, overwrite_b=True)
+    if info != 0:
+        raise ValueError(f"getrs: illegal value in argument {-info}")
+    return x
 
 
 def _outputs(out_fun: ca.Function, t: np.ndarray, X: np.ndarray):
