@@ -81,7 +81,9 @@ def mirror_operator(model, tol: float = 1e-8) -> np.ndarray | None:
                 rows_dst += [dst.B, dst.R]
         A = np.concatenate(rows_dst).reshape(-1, st.n_q)
         b = np.concatenate(rows_src).reshape(-1, st.n_q)
-        Pq = _block_lstsq(A, b)
+        Pq = _signed_permutation(A, b)
+        if Pq is None:
+            Pq = _block_lstsq(A, b)
         if np.linalg.norm(A @ Pq - b) > tol * max(1.0, np.linalg.norm(b)):
             return None
         Pq[np.abs(Pq) < 1e-12] = 0.0
@@ -93,6 +95,45 @@ def mirror_operator(model, tol: float = 1e-8) -> np.ndarray | None:
     for part in model.aero_parts:  # their states (strips: lag states follow their strip's mirror strip)
         part.mirror_states(P, lay, lambda name: _mirror_component(model, name), st)
     return P
+
+
+def _signed_permutation(A: np.ndarray, b: np.ndarray, rtol: float = 1e-13) -> np.ndarray | None:
+    """The signed permutation X (X[k, j] = +-1, one per column) with A X = b to rounding (every column of b is one
+    column of A or its negative, within ``rtol`` of its norm), or None: the mirror operator of twins modelled alike
+    (an exact beam and its mirror, equal modal shapes), found by matching columns instead of a least-squares solve
+    (at 200 elements per wing of the flying wing 10 s of the setup's 40). Where A has full column rank the
+    least-squares solution is then X itself, which the rounding the caller applies to lstsq's solution would give.
+    Columns are matched by a fixed random projection of their rows (deterministic) and each match checked on the
+    whole column; any column without exactly one match gives None."""
+    m, n = A.shape
+    if b.shape != (m, n) or n == 0:
+        return None
+    w = np.random.default_rng(12345).standard_normal(m)
+    ka, kb = w @ A, w @ b
+    scale = np.abs(A).sum(axis=0)
+    order = np.argsort(np.abs(ka), kind="stable")
+    sa = np.abs(ka)[order]
+    X = np.zeros((n, n))
+    used = np.zeros(n, bool)
+    for j in range(n):
+        col = b[:, j]
+        norm = np.linalg.norm(col)
+        if norm == 0.0:
+            continue  # a column of b that is zero: X's column stays zero (A X = 0 there)
+        target = abs(kb[j])
+        lo = np.searchsorted(sa, target - 1e-9 * (1.0 + target), "left")
+        hi = np.searchsorted(sa, target + 1e-9 * (1.0 + target), "right")
+        hits = []
+        for k in order[lo:hi]:
+            for sign in (1.0, -1.0):
+                if np.linalg.norm(sign * A[:, k] - col) <= rtol * norm:
+                    hits.append((k, sign))
+        if len(hits) != 1 or used[hits[0][0]] or scale[hits[0][0]] == 0.0:
+            return None
+        k, sign = hits[0]
+        used[k] = True
+        X[k, j] = sign
+    return X
 
 
 def _block_lstsq(A: np.ndarray, b: np.ndarray) -> np.ndarray:
