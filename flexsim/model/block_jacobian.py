@@ -27,7 +27,7 @@ import scipy.sparse as sp
 
 from .. import threads
 from .symbols import ModelSymbols
-from .template_jacobian import forward_jacobian
+from .template_jacobian import Deferred, Pool, forward_jacobian
 
 
 def block_function(sym: ModelSymbols) -> ca.Function:
@@ -38,10 +38,17 @@ def block_function(sym: ModelSymbols) -> ca.Function:
     b = sym.blocks
     v = ca.vertcat(sym.xdot, sym.x, sym.u, sym.w)
     nv, vz = v.numel(), ca.vertcat(v, b.z)
+    ins = [ca.MX.sym(n, sx.sparsity()) for n, sx in zip(("xdot", "x", "u", "w", "p"), sym.inputs)]
+    values = ca.Function("chain_values", sym.inputs, [b.values])
     # the rows of a unit by their kind's template (template_jacobian.py: the same expressions, built once per kind
-    # of unit: a section's loads, an element's generalized forces, a strip's lag equations)
-    JB = _arrow_jacobian(b.residual, vz, b.residual_units or None)
-    JD = _arrow_jacobian(b.definitions, vz, b.units or None)
+    # of unit: a section's loads, an element's generalized forces, a strip's lag equations), each kind's template
+    # one mapped call over its units in the function (not inlined: the same operations, 1-2 s less to build at 45
+    # elements per wing); the other derivatives one SX function
+    pool = Pool(ca.vertcat(*sym.inputs, b.z))
+    JB = _arrow_jacobian(b.residual, vz, b.residual_units or None, pool)
+    JD = _arrow_jacobian(b.definitions, vz, b.units or None, pool)
+    nz, where = pool.nonzeros(ca.vertcat(*ins, values(*ins)))
+    JB, JD = JB.mx(nz, where), JD.mx(nz, where)
     at, leaf = 0, np.zeros(b.z.numel(), bool)
     for g, n in b.sizes.items():
         leaf[at:at + n] = g == "load"
@@ -55,17 +62,18 @@ def block_function(sym: ModelSymbols) -> ca.Function:
         Bv, Bk = Bv + ca.mtimes(Bl, Dlv), Bk + ca.mtimes(Bl, Dlk)
         Dkv, Dkk = Dkv + ca.mtimes(Dkl, Dlv), Dkk + ca.mtimes(Dkl, Dlk)
     o = _by_level(Dkk.sparsity()).tolist()  # the kept cuts ordered by level (BlockJacobian solves level by level)
-    local = ca.Function("chain_blocks_local", [*sym.inputs, b.z], [Bv, Bk[:, o], Dkv[o, :], Dkk[o, o]])
-    values = ca.Function("chain_values", sym.inputs, [b.values])
-    ins = [ca.MX.sym(n, sx.sparsity()) for n, sx in zip(("xdot", "x", "u", "w", "p"), sym.inputs)]
-    return ca.Function("chain_blocks", ins, local(*ins, values(*ins)), ["xdot", "x", "u", "w", "p"],
+    return ca.Function("chain_blocks", ins, [Bv, Bk[:, o], Dkv[o, :], Dkk[o, o]], ["xdot", "x", "u", "w", "p"],
                        ["Bv", "Bz", "Dv", "Dz"])
 
 
 def called_instructions(f: ca.Function) -> int:
-    """The instructions of the SX functions an MX function calls (each once; block_function's symbolic size)."""
+    """The instructions of the SX functions an MX function calls (each once; block_function's symbolic size): a
+    mapped function's once per unit it maps (the instructions it evaluates, as if inlined)."""
     if f.is_a("SXFunction"):
         return f.n_instructions()
+    if f.is_a("Map"):
+        g = f.get_function("f")
+        return called_instructions(g) * (f.size2_in(0) // max(g.size2_in(0), 1))
     seen = {}
     for i in range(f.n_instructions()):
         node = f.instruction_MX(i)
@@ -95,25 +103,37 @@ def _by_level(sp_dz: ca.Sparsity) -> np.ndarray:
     return np.argsort(_levels(sp_dz), kind="stable")
 
 
-def _arrow_jacobian(expr, wrt, units=None):
+def _arrow_jacobian(expr, wrt, units=None, pool=None):
     """ca.jacobian(expr, wrt) with its dense rows (the body's equations: sums of every load) taken apart: with
     them, no two columns could share a seed (and no two rows, where every row reads the body states), so
     CasADi's colouring would seed each column alone; without them the sparse rows colour well, the few dense
     ones take a seed each in reverse mode (the arrowhead pattern). The sparse rows' jacobian is
     ``_split_forward``'s (the same expressions as CasADi's one call); ``units`` (one per row, or None) as
-    template_jacobian.forward_jacobian takes them, for the rows differentiated in forward mode."""
+    template_jacobian.forward_jacobian takes them, for the rows differentiated in forward mode; with a ``pool``,
+    template_jacobian.Deferred (its nonzeros in the pool)."""
     sparsity = ca.jacobian_sparsity(expr, wrt)
     counts = np.diff(np.asarray(sparsity.T.colind()))  # nonzeros per row
     if not counts.size:
-        return ca.jacobian(expr, wrt)
+        return _deferred(ca.jacobian(expr, wrt), pool)
     dense = counts > 8 * max(float(np.median(counts)), 1.0) + 16
     if not dense.any() or dense.all():
-        return _split_forward(expr, wrt, counts, units, sparsity)
+        return _split_forward(expr, wrt, counts, units, sparsity, pool)
     thin, thick = np.flatnonzero(~dense), np.flatnonzero(dense)
-    J = ca.vertcat(_split_forward(expr[thin.tolist()], wrt, counts[thin], None if units is None else
-                                  np.asarray(units)[thin]), ca.jacobian(expr[thick.tolist()], wrt))
+    parts = [_split_forward(expr[thin.tolist()], wrt, counts[thin], None if units is None else np.asarray(units)[thin],
+                            None, pool), _deferred(ca.jacobian(expr[thick.tolist()], wrt), pool)]
     order = np.argsort(np.concatenate([thin, thick]))
-    return J[order.tolist(), :]
+    return _rows(parts, order, pool)
+
+
+def _deferred(J: ca.SX, pool):
+    return J if pool is None else Deferred.of_sx(J, pool)
+
+
+def _rows(parts, order, pool):
+    """``vertcat(*parts)[order, :]``: SX, or template_jacobian.Deferred with a pool."""
+    if pool is None:
+        return ca.vertcat(*parts)[order.tolist(), :]
+    return Deferred.vertcat(parts).rows(order)
 
 
 # CasADi's choice between forward and reverse mode for an SX jacobian (FunctionInternal::get_partition): forward
@@ -123,7 +143,7 @@ def _arrow_jacobian(expr, wrt, units=None):
 AD_WEIGHT, FORWARD_BATCH = 0.33, 64
 
 
-def _split_forward(expr, wrt, counts, units=None, sparsity=None):
+def _split_forward(expr, wrt, counts, units=None, sparsity=None, pool=None):
     """ca.jacobian(expr, wrt), the same expressions, cheaper where CasADi takes forward mode: a few rows with many
     nonzeros (the force rows of the body, sums of every strip's load: 300 at 45 elements per wing) set the number
     of forward directions (colours) for every row, and each direction is a sweep over the whole graph (8 s of
@@ -133,22 +153,22 @@ def _split_forward(expr, wrt, counts, units=None, sparsity=None):
     row that reads them), so the numbers are the same bit for bit. Where CasADi's pick of the mode is not clearly
     forward (within 10 % of its threshold), or no row is wide, the one call. With ``units`` (one per row: see
     template_jacobian.py), the rows in forward mode of a unit by their templates: the same expressions;
-    ``sparsity`` the jacobian's, if known."""
+    ``sparsity`` the jacobian's, if known; ``pool`` as _arrow_jacobian's."""
     wide = counts > max(FORWARD_BATCH, 2 * float(np.median(counts)))
     if (not wide.any() or wide.all()) and units is None:
-        return ca.jacobian(expr, wrt)
+        return _deferred(ca.jacobian(expr, wrt), pool)
     sp = ca.jacobian_sparsity(expr, wrt) if sparsity is None else sparsity
     forward, reverse = sp.uni_coloring(sp.T).size2(), sp.T.uni_coloring(sp).size2()
     if not 1.1 * AD_WEIGHT * forward < (1 - AD_WEIGHT) * reverse:
-        return ca.jacobian(expr, wrt)
+        return _deferred(ca.jacobian(expr, wrt), pool)
     units = np.full(counts.size, -1) if units is None else np.asarray(units)
     if not wide.any() or wide.all():  # CasADi's one call is in forward mode (above)
-        return forward_jacobian(expr, wrt, units, sp)
+        return forward_jacobian(expr, wrt, units, sp, pool)
     a, b = np.flatnonzero(wide), np.flatnonzero(~wide)
     pattern = ca.DM(sp, 1.0)  # the rows' sparsity, for the templates' check
-    J = ca.vertcat(*(forward_jacobian(expr[r.tolist()], wrt, units[r], pattern[r.tolist(), :].sparsity())
-                     for r in (a, b)))
-    return J[np.argsort(np.concatenate([a, b])).tolist(), :]
+    parts = [forward_jacobian(expr[r.tolist()], wrt, units[r], pattern[r.tolist(), :].sparsity(), pool)
+             for r in (a, b)]
+    return _rows(parts, np.argsort(np.concatenate([a, b])), pool)
 
 
 class BlockJacobian:
