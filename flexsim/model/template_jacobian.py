@@ -23,6 +23,7 @@ operation outside ``_SAFE``) is differentiated by CasADi directly. The result's 
 
 from __future__ import annotations
 
+import os as _os
 import re
 
 import casadi as ca
@@ -85,7 +86,7 @@ def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, sparsity: ca.Sparsity | Non
             fn, Jr, Jc = _template_jacobian(members[0][3], algorithm, list(kept_at), kept, dvars)
             lifted = np.setdiff1d(np.arange(len(members[0][2])), kept_at)
             if pool is not None:
-                unsafe = _unsafe(fn)
+                unsafe = [] if _os.environ.get('FLEXSIM_TJ_NO_UNSAFE') else _unsafe(fn)  # EXPERIMENT toggle
                 if unsafe:  # keep those as numbers too: the group by their values
                     more = tuple(sorted(set(kept_at).union(lifted[unsafe].tolist())))
                     split: dict[tuple, list] = {}
