@@ -284,11 +284,16 @@ class Interrupted(BaseException):
         self.done, self.cause = done, cause
 
 
-def _ignore_sigint() -> None:
-    """Study workers leave Ctrl-C to the parent, which cancels the queued points and ends the workers."""
+def _worker_start() -> None:
+    """A local worker process's initializer: Ctrl-C is left to the parent, which cancels the queued points and ends
+    the workers; flexsim's threads are off (flexsim/threads.py: one worker process per core, no core free for
+    them)."""
     import signal
 
+    from . import threads
+
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    threads.disable()
 
 
 def dask_client(scheduler: str):
@@ -310,8 +315,11 @@ _task_lock = threading.Lock()
 def one_at_a_time(worker: Callable[..., T], *args) -> T:
     """``worker(*args)`` while no other task of this process runs: a Dask worker runs tasks in threads (as many
     as its cores by default), and CasADi is not thread-safe; one task at a time per process is what the local
-    worker processes do, and the process's run context (flexsim.context.worker_context) serves each in turn."""
-    with _task_lock:
+    worker processes do, and the process's run context (flexsim.context.worker_context) serves each in turn. As in
+    the local workers, flexsim's threads are off during the task (flexsim/threads.py)."""
+    from . import threads
+
+    with _task_lock, threads.off():
         return worker(*args)
 
 
@@ -378,7 +386,7 @@ def run_points(worker: Callable[..., T], args: list[tuple], workers: int | None 
             interrupts.taken()
             raise Interrupted(done, e) from None
         return [done[i] for i in range(len(args))]
-    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), initializer=_ignore_sigint)
+    pool = ProcessPoolExecutor(max_workers=workers, mp_context=get_context("spawn"), initializer=_worker_start)
     futures = [pool.submit(worker, *a) for a in args]
     try:
         for i, f in enumerate(futures):

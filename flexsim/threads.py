@@ -14,17 +14,40 @@ after the other in the caller's thread, as they do where the work is small (``wo
 50 us).
 
 An exception of a call is raised after every thread has ended, the first call's in argument order first.
+
+In a study's worker processes (flexsim/study.py: the local pool's workers from their initializer, a Dask task for
+its duration) the threads are off (``off``): those run one process per core, so a thread finds no free core and
+only adds its cost (stop 35: +25-50 % CPU per condition at 45 elements per wing on a quiet machine, no wall gain).
 """
 
 from __future__ import annotations
 
 import os
 import threading
-from typing import Callable
+from contextlib import contextmanager
+from typing import Callable, Iterator
 
 _BLAS = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 ENABLED = (os.cpu_count() or 1) > 1 and all(os.environ.get(v, "").strip() == "1" for v in _BLAS)
 MIN_FLOPS = 2e6  # below about this much work per call (~1 ms), the calls run one after the other
+
+
+def disable() -> None:
+    """Calls in turn from now on in this process (a study's worker process: one per core)."""
+    global ENABLED
+    ENABLED = False
+
+
+@contextmanager
+def off() -> Iterator[None]:
+    """Calls in turn within the block (a Dask task of a study), as before it after it (the caller makes sure that no
+    other task of this process runs meanwhile: flexsim.study.one_at_a_time)."""
+    global ENABLED
+    was, ENABLED = ENABLED, False
+    try:
+        yield
+    finally:
+        ENABLED = was
 
 
 def worth(flops: float) -> bool:

@@ -102,3 +102,20 @@ def test_eigen_side_by_side_bit_for_bit(monkeypatch, root):
     assert lin.mirror_blocks is not None
     side, alone = _both_ways(monkeypatch, lambda: eigen(lin))
     assert np.array_equal(side.values, alone.values) and np.array_equal(side.vectors, alone.vectors)
+
+
+_ENABLED = "__import__('flexsim.threads', fromlist=['ENABLED']).ENABLED"  # read in a worker by eval (picklable)
+
+
+def test_off_in_study_workers(monkeypatch):
+    """A study's worker processes run one per core: flexsim's threads are off in the local pool's workers (from
+    their initializer) and during a Dask task (one_at_a_time), and as they were in this process after it."""
+    from flexsim import study
+
+    assert study.run_points(eval, [(_ENABLED,), (_ENABLED,)], workers=2) == [False, False]
+    monkeypatch.setattr(threads, "ENABLED", True)
+    assert study.one_at_a_time(eval, _ENABLED) is False
+    assert threads.ENABLED is True
+    with pytest.raises(ZeroDivisionError), threads.off():
+        1 / 0
+    assert threads.ENABLED is True
