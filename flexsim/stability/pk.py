@@ -41,6 +41,8 @@ SECANT_MAX = 10.0  # a secant step may be at most this many fixed-point steps
 CERTIFY_STATES = 32  # from this many states on, roots are followed from eigenbases where certified (solve_modes)
 SHARE_MIN = 4  # from this many full eigenproblems at one iteration on, only representatives are solved (solve_modes)
 SHARE_GROUP = 4  # one representative per this many of them
+SPEED_BASIS_MIN = 4  # from this many modes on, each speed's first iteration solves one full eigenproblem whose
+# basis the others follow from first (solve_modes)
 
 
 @dataclass
@@ -121,7 +123,9 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
     p, v = np.array(p_start, complex), np.array(v_start, complex)
     m = p.size
     if bases is None and v.shape[0] >= CERTIFY_STATES:
-        bases = certified_roots.Bases.empty(m, v.shape[0])
+        bases = certified_roots.Bases.empty(m + 1, v.shape[0])  # slot m: this speed's basis (SPEED_BASIS_MIN)
+    on_speed = np.zeros(m, bool)  # the modes followed from this speed's basis (slot m), each from its column
+    col_speed = np.zeros(m, int)
     omega = np.abs(p.imag) if omega_start is None else np.array(omega_start, float)
     relax = np.ones(m)
     k, wmax = np.zeros(m), np.zeros(m)
@@ -134,20 +138,8 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
         E, J = fd.pair_each(np.where(periodic, om, 0.0))  # the aperiodic ones at omega = 0 (C(0) = 1)
         p_ref, v_ref = p[active], v[:, active]
         osc = p_ref.imag > 0
-        A = _state_matrices(E, J) if bases is not None else None
-        full = np.ones(active.size, bool)
-        if A is not None and bases.known[active].any() and not (it == 1 and bases.stale):
-            have = np.flatnonzero(bases.known[active])
-            f = certified_roots.follow(A if have.size == A.shape[0] else A[have], bases, active[have], p_ref[have],
-                                       v_ref[:, have], W, osc[have])
-            if it == 1 and have.size >= SHARE_MIN and 2 * f.certified.sum() < have.size:
-                bases.stale = True  # an earlier speed's bases: the model changes too much between speeds
-            got = have[f.certified]
-            p[active[got]], v[:, active[got]] = f.p[f.certified], f.v[:, f.certified]
-            wmax[active[got]] = f.wmax[f.certified]
-            full[got] = False
 
-        def solve_full(sel):  # the full eigenproblems of the modes at positions sel (the tracker's pick)
+        def solve_full_at(sel):  # the full eigenproblems of the modes at positions sel (the tracker's pick)
             w, vv = _eig_each(E[sel], J[sel], None if A is None else A[sel])
             cand = (w.imag >= -1e-12) | ~osc[sel][:, None]
             j = tracking.follow_each(p_ref[sel], v_ref[:, sel], w, vv, W, cand)
@@ -157,6 +149,46 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
             if bases is not None:
                 bases.set(active[sel], vv, j, None if A is None else A[sel])
             return w, vv
+
+        A = _state_matrices(E, J) if bases is not None else None
+        full = np.ones(active.size, bool)
+        if A is not None and it == 1 and active.size >= SPEED_BASIS_MIN:
+            # this speed's basis: the full eigenproblem of the highest-frequency mode's pencil (the nearest to the
+            # others' at this speed: their pencils differ by the transfers' change with frequency, small at high
+            # reduced frequency), shared by the others from the column of the root the tracker picks among its
+            # roots; kept in slot m (its own slot may be refreshed later at this speed)
+            top = int(np.argmax(om))
+            w_top, vv_top = solve_full_at(np.array([top]))
+            full[top] = False
+            rest_ = np.flatnonzero(np.arange(active.size) != top)
+            on_speed[:] = False
+            if bases.known[active[top]]:
+                bases.share(np.array([m]), active[[top]], np.zeros(1, int))  # (its j unused: col_speed)
+                cand = (w_top.imag >= -1e-12) | ~osc[rest_][:, None]
+                jo = tracking.follow_shared(p_ref[rest_], v_ref[:, rest_], w_top[0], vv_top[0], W, cand)
+                col_speed[active[rest_]] = bases.pos[m, jo] if bases.pos is not None else jo
+                on_speed[active[rest_]] = True
+        sp = np.flatnonzero(full & on_speed[active])
+        if A is not None and sp.size:
+            f = certified_roots.follow(A[sp], bases, np.full(sp.size, m), p_ref[sp], v_ref[:, sp], W, osc[sp],
+                                       j=col_speed[active[sp]])
+            got = sp[f.certified]
+            p[active[got]], v[:, active[got]] = f.p[f.certified], f.v[:, f.certified]
+            wmax[active[got]] = f.wmax[f.certified]
+            full[got] = False
+            on_speed[active[sp[~f.certified]]] = False  # from their own bases from now on at this speed
+        if A is not None and (full & bases.known[active]).any() and not (it == 1 and bases.stale):
+            have = np.flatnonzero(full & bases.known[active])
+            f = certified_roots.follow(A if have.size == A.shape[0] else A[have], bases, active[have], p_ref[have],
+                                       v_ref[:, have], W, osc[have])
+            if it == 1 and have.size >= SHARE_MIN and 2 * f.certified.sum() < have.size:
+                bases.stale = True  # an earlier speed's bases: the model changes too much between speeds
+            got = have[f.certified]
+            p[active[got]], v[:, active[got]] = f.p[f.certified], f.v[:, f.certified]
+            wmax[active[got]] = f.wmax[f.certified]
+            full[got] = False
+
+        solve_full = solve_full_at
 
         rest = np.flatnonzero(full)
         shared = bases is not None and A is not None and rest.size >= SHARE_MIN

@@ -177,6 +177,26 @@ def follow_each(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.ndar
     return order[np.arange(m), np.argmin(c, axis=1)]
 
 
+def follow_shared(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.ndarray, vectors: np.ndarray, W=None,
+                  candidates: np.ndarray | None = None, distance_weight: float = DISTANCE_WEIGHT) -> np.ndarray:
+    """``follow_each`` for m reference roots among the roots of ONE problem (values (r,), vectors (n, r)), by the
+    same cost (MAC and distance), with W applied to the shared vectors once: ref_values (m,), ref_vectors (n, m),
+    candidates (m, r) booleans (None: all); the index of each reference's continuation (m,). (Its sums are
+    ordered as matrix products, not as ``costs_each``'s: equal costs to rounding.)"""
+    Wv = vectors if W is None else _weighted(W, vectors)  # (n, r); W symmetric: a^H W b = (W a)^H b
+    num = np.abs(ref_vectors.conj().T @ Wv) ** 2  # (m, r)
+    na = np.real(np.einsum("im,im->m", ref_vectors.conj(), ref_vectors if W is None else _weighted(W, ref_vectors)))
+    nb = np.real(np.einsum("ik,ik->k", vectors.conj(), Wv))
+    den = na[:, None] * nb[None, :]
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mac_ = np.clip(np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0), 0.0, 1.0)
+    c = 1.0 - mac_
+    if distance_weight:
+        c = c + distance_weight * np.abs(ref_values[:, None] - values[None, :]) / (
+            np.abs(ref_values[:, None]) + np.abs(values[None, :]) + 1e-9)
+    return np.argmin(c if candidates is None else np.where(candidates, c, np.inf), axis=1)
+
+
 def pair(a_vectors, b_vectors, W=None) -> tuple[dict[int, int], np.ndarray]:
     """Optimal one-to-one pairing of the columns of a with those of b by MAC alone: ({i: j}, MAC matrix)."""
     from scipy.optimize import linear_sum_assignment
