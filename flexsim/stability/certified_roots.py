@@ -192,25 +192,25 @@ def _rows(M: np.ndarray, p: int) -> np.ndarray:
 
 
 def _similar(Br: np.ndarray, p: int, out: np.ndarray) -> None:
-    """U^-1 Br U (Br real (n, n), p pairs; ``Bases``) into out (n, n) complex, in real arithmetic on Br's blocks:
-    rows f of 2 U^-1 Br U are [(P_f + Q_s) + i (P_s - Q_f), (P_f - Q_s) - i (P_s + Q_f), P_r - i Q_r] (P, Q, S Br's
-    rows f, s, r; column blocks f, s, r), rows s their conjugates with the blocks f and s exchanged, rows r [S_f + i
-    S_s, S_f - i S_s, S_r]: one rounding per part of each sum (halving is exact)."""
+    """U^-1 Br U (Br real (..., n, n): one matrix or a stack, p pairs; ``Bases``) into out (..., n, n) complex, in
+    real arithmetic on Br's blocks: rows f of 2 U^-1 Br U are [(P_f + Q_s) + i (P_s - Q_f), (P_f - Q_s) - i (P_s +
+    Q_f), P_r - i Q_r] (P, Q, S Br's rows f, s, r; column blocks f, s, r), rows s their conjugates with the blocks f
+    and s exchanged, rows r [S_f + i S_s, S_f - i S_s, S_r]: one rounding per part of each sum (halving is exact)."""
     f, s_, r = slice(0, p), slice(p, 2 * p), slice(2 * p, None)
-    P, Q, S = Br[f], Br[s_], Br[r]
+    P, Q, S = Br[..., f, :], Br[..., s_, :], Br[..., r, :]
     h = 0.5
     re, im = out.real, out.imag
-    re[f, f] = h * (P[:, f] + Q[:, s_])
-    im[f, f] = h * (P[:, s_] - Q[:, f])
-    re[f, s_] = h * (P[:, f] - Q[:, s_])
-    im[f, s_] = -h * (P[:, s_] + Q[:, f])
-    re[f, r], im[f, r] = h * P[:, r], -h * Q[:, r]
-    re[s_, s_], im[s_, s_] = re[f, f], -im[f, f]
-    re[s_, f], im[s_, f] = re[f, s_], -im[f, s_]
-    re[s_, r], im[s_, r] = re[f, r], -im[f, r]
-    re[r, f], im[r, f] = S[:, f], S[:, s_]
-    re[r, s_], im[r, s_] = S[:, f], -S[:, s_]
-    re[r, r], im[r, r] = S[:, r], 0.0
+    re[..., f, f] = h * (P[..., f] + Q[..., s_])
+    im[..., f, f] = h * (P[..., s_] - Q[..., f])
+    re[..., f, s_] = h * (P[..., f] - Q[..., s_])
+    im[..., f, s_] = -h * (P[..., s_] + Q[..., f])
+    re[..., f, r], im[..., f, r] = h * P[..., r], -h * Q[..., r]
+    re[..., s_, s_], im[..., s_, s_] = re[..., f, f], -im[..., f, f]
+    re[..., s_, f], im[..., s_, f] = re[..., f, s_], -im[..., f, s_]
+    re[..., s_, r], im[..., s_, r] = re[..., f, r], -im[..., f, r]
+    re[..., r, f], im[..., r, f] = S[..., f], S[..., s_]
+    re[..., r, s_], im[..., r, s_] = S[..., f], -S[..., s_]
+    re[..., r, r], im[..., r, r] = S[..., r], 0.0
 
 
 @dataclass
@@ -228,25 +228,35 @@ def _discs(A: np.ndarray, bases: Bases, idx: np.ndarray) -> tuple:
     """B = Y A X (m, n, n) for each A (m, n, n) and the basis of its problem idx (m,), the centres (m, n) and radii
     (m, n) of Gershgorin discs that hold the eigenvalues of each A, the part of the radii that bounds the rounding
     errors (m, n) (module docstring), ||B||_inf (m,) and the real forms Br (m, n, n) where the basis has one
-    (None if none has; ``Bases``). One problem at a time, on the bases where they are (a
-    stack of them taken out first is a copy of each: the same products, 10-20 % less CPU at n = 80, m = 8-40)."""
+    (None if none has; ``Bases``). The problems that share a basis as one stack, on the basis where it is
+    (a stack of bases taken out first would be a copy of each; the products are numpy's per-matrix gemm either way)."""
     m, n, _ = A.shape
     B = np.empty((m, n, n), complex)
     chain = np.empty((m, n))
     real = np.zeros(m, bool) if bases.real is None else bases.real[idx]
     Brs = np.empty((m, n, n)) if real.any() else None
-    for i in np.flatnonzero(real):  # the real form: Br = Yr A Xr (two real products), B = U^-1 Br U (``Bases``)
-        b, p = idx[i], bases.npair[idx[i]]
-        Br = Brs[i]
-        np.matmul(bases.Yr[b], A[i] @ bases.Xr[b], out=Br)
-        _similar(Br, p, B[i])
+    ri = np.flatnonzero(real)
+    for b in np.unique(idx[ri]):  # the real form: Br = Yr A Xr (two real products), B = U^-1 Br U (``Bases``), the
+        # problems that share basis b as one stack (pk.py: a speed's basis shared by its modes)
+        sel = ri[idx[ri] == b]
+        p = bases.npair[b]
+        every = sel.size == m
+        Br = np.matmul(bases.Yr[b], (A if every else A[sel]) @ bases.Xr[b])
+        Brs[sel] = Br
+        if every:
+            _similar(Br, p, B)
+        else:
+            Bs = np.empty(Br.shape, complex)
+            _similar(Br, p, Bs)
+            B[sel] = Bs
         # the rounding of Br carried by U^-1 .. U (the row sums of |U^-1| |Yr| |A| |Xr| |U|: |U| 1 in aXw, |U^-1|
         # halves the two rows of a pair), and _similar's one rounding per part (u per part of each term's
         # |P| + |Q|: at most 4 u of the two rows' sums of |Br|), as part of the chain (slack below)
-        ch = np.einsum("ik,k->i", bases.aYr[b], np.einsum("ik,k->i", np.abs(A[i]), bases.aXw[b]))
-        ch = ch + np.abs(Br).sum(axis=1) / (2 * (n + 2))  # (slack's 2 * 4 (n + 2) u: 4 u of the sums)
-        chain[i, 2 * p:] = ch[2 * p:]
-        chain[i, :p] = chain[i, p:2 * p] = 0.5 * (ch[:p] + ch[p:2 * p])
+        ch = np.einsum("ik,mk->mi", bases.aYr[b], np.einsum("mik,k->mi", np.abs(A if every else A[sel]),
+                                                              bases.aXw[b]))
+        ch = ch + np.abs(Br).sum(axis=2) / (2 * (n + 2))  # (slack's 2 * 4 (n + 2) u: 4 u of the sums)
+        chain[sel, 2 * p:] = ch[:, 2 * p:]
+        chain[sel, :p] = chain[sel, p:2 * p] = 0.5 * (ch[:, :p] + ch[:, p:2 * p])
     for i in np.flatnonzero(~real):  # A X as one real product on X's real view (= A X.real + i A X.imag)
         b = idx[i]
         np.matmul(bases.Y[b], (A[i] @ bases.X[b].view(float)).view(complex), out=B[i])
@@ -334,8 +344,7 @@ def _refined_real(Z: np.ndarray, Br: np.ndarray, p: int, slack: np.ndarray
     N[:, :, r] = M[:, :, r]
     Zr = N.real.copy()
     Zc = np.empty_like(Z)
-    for i in range(k):
-        _similar(Zr[i], p, Zc[i])
+    _similar(Zr, p, Zc)
     zc = np.abs(Zc).sum(axis=2).max(axis=1) * (1 + 8 * U)
     zr = np.abs(Zr).sum(axis=2).max(axis=1)
     ok = np.isfinite(zc) & (zc < 0.5) & (zr < 1)
@@ -349,8 +358,7 @@ def _refined_real(Z: np.ndarray, Br: np.ndarray, p: int, slack: np.ndarray
     except np.linalg.LinAlgError:
         return c2, R2, np.zeros(k, bool)
     B2 = np.empty(B2r.shape, complex)
-    for i in range(B2r.shape[0]):
-        _similar(B2r[i], p, B2[i])
+    _similar(B2r, p, B2)
     d2 = np.diagonal(B2, axis1=1, axis2=2)
     rowsr = np.abs(B2r).sum(axis=2)
     pair_rows = np.concatenate([rowsr[:, f] + rowsr[:, s_]] * 2 + [rowsr[:, r]], axis=1)
