@@ -253,3 +253,41 @@ def test_real_form_discs_and_refinements_hold_the_roots():
             assert inside.any(axis=1).all()  # every root in some disc
             for k in np.flatnonzero(certified_roots._isolated(cc[i][None], RR[i][None], np.array([j[i]]))):
                 assert inside[:, j[i]].sum() == 1
+
+
+def test_one_basis_followed_by_several_problems_from_their_columns():
+    """pk.solve_modes at each speed's first iteration solves one mode's full eigenproblem and the others follow
+    from that one basis, each from its own column (certified_roots.follow's ``j``, the basis kept once: no copies
+    by Bases.share). The setup of the shared-basis test above: the roots followed from one slot with the columns
+    given equal those followed from copies of it (Bases.share) bit for bit, are certified and are the tracker's
+    picks to 1e-12; the columns come from tracking.follow_shared, which picks as follow_each does."""
+    rng = np.random.default_rng(4)
+    values = np.array([2 + 40j, 2 - 40j, 5 + 300j, 5 - 300j, -7.0])
+    n = len(values)
+    scale = np.logspace(0, -3, n)
+    A0 = _matrix(values, rng, scale)
+    G, H = np.diag(scale) @ rng.standard_normal((n, 2)), rng.standard_normal((2, n)) @ np.diag(1 / scale)
+    A1 = A0 + 1e-3 * 300 * G @ H
+    w0, X0 = np.linalg.eig(A0)
+    X0 = X0 / np.linalg.norm(X0, axis=0)
+    w1, X1 = np.linalg.eig(A1)
+    X1 = X1 / np.linalg.norm(X1, axis=0)
+    keep = [k for k in range(n) if w0[k].imag > 0]
+    m = len(keep)
+    ref = [int(np.argmin(np.abs(w1 - w0[k]))) for k in keep]
+    p_ref, v_ref = w1[ref] * (1 + 1e-7), X1[:, ref]
+    cand = (w0.imag >= -1e-12)[None, :] | ~(p_ref.imag > 0)[:, None]
+    cols = tracking.follow_shared(p_ref, v_ref, w0, X0, None, cand)
+    each = tracking.follow_each(p_ref, v_ref, np.repeat(w0[None], m, axis=0), np.repeat(X0[None], m, axis=0), None,
+                                np.repeat(cand, 1, axis=0))
+    assert np.array_equal(cols, each) and np.array_equal(cols, keep)
+    bases = certified_roots.Bases.empty(1 + m, n)
+    bases.set(np.arange(1), X0[None], np.array([keep[0]]), A0[None])
+    bases.share(np.arange(1, 1 + m), np.zeros(m, int), cols)
+    stack = np.repeat(A1[None], m, axis=0)
+    copies = certified_roots.follow(stack, bases, np.arange(1, 1 + m), p_ref, v_ref, None, p_ref.imag > 0)
+    one = certified_roots.follow(stack, bases, np.zeros(m, int), p_ref, v_ref, None, p_ref.imag > 0,
+                                 j=bases.pos[0, cols])
+    assert one.certified.all() and np.array_equal(one.certified, copies.certified)
+    assert np.array_equal(one.p, copies.p) and np.array_equal(one.v, copies.v)
+    assert np.allclose(one.p, _tracker(stack, p_ref, v_ref), rtol=1e-12, atol=0)

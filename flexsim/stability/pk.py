@@ -13,8 +13,13 @@ Cost: the modes of one speed iterate together, their eigenproblems stacked in on
 eig), and each speed starts from the frequencies extrapolated from the two speeds before it. From CERTIFY_STATES
 states on (an exact beam's 80), a mode's root is followed from the eigenvectors of its last full eigenproblem
 by Rayleigh quotient iteration wherever Gershgorin discs certify that it is the root the tracker would have
-picked among all of them (certified_roots.py), and the full eigenproblem is solved only where they do not: the
-same roots to LAPACK's own rounding of them (ill-conditioned roots of an exact beam move by 1e-10 when its
+picked among all of them (certified_roots.py), and the full eigenproblem is solved only where they do not. From
+SPEED_BASIS_MIN modes on, each speed's first iteration solves the full eigenproblem of the highest-frequency mode
+and the other modes follow first from its basis, each from the column of its tracker's pick among that problem's
+roots (their pencils differ only by the transfers' change with frequency, small at high reduced frequency: on
+Goland's exact wing the whole similarity of the first-order refinement is needed for 266 of its ~4350 pencils
+instead of 1523 from the modes' own bases of earlier speeds), and from their own bases where it does not certify:
+the same roots to LAPACK's own rounding of them (ill-conditioned roots of an exact beam move by 1e-10 when its
 matrix is perturbed by one rounding; eig's own spread), so the iteration ends where it did unless a step lies
 within that rounding of the tolerance K_TOL, and then within K_TOL of it.
 """
@@ -116,9 +121,9 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
     Fixed-point iteration on omega (Steele's "lining up"), accelerated by secant steps on its residual for the
     first iterations, then plain and under-relaxed so that heavily damped modes, where the plain iteration
     oscillates, converge too. Each mode's root is the one the tracker picks among its pencil's roots; from
-    CERTIFY_STATES states on it is followed from the mode's last full eigenbasis (``bases``, kept in the result
-    for the next speed) where that is certified to give the same root (certified_roots.py), else the full
-    eigenproblem is solved."""
+    CERTIFY_STATES states on it is followed from this speed's basis (slot m of ``bases``: module docstring) or
+    the mode's last full eigenbasis (``bases``, kept in the result for the next speed) where that is certified to
+    give the same root (certified_roots.py), else the full eigenproblem is solved."""
     W = fd.linear.mass_metric
     p, v = np.array(p_start, complex), np.array(v_start, complex)
     m = p.size
