@@ -144,7 +144,7 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
         p_ref, v_ref = p[active], v[:, active]
         osc = p_ref.imag > 0
 
-        def solve_full_at(sel):  # the full eigenproblems of the modes at positions sel (the tracker's pick)
+        def solve_full(sel):  # the full eigenproblems of the modes at positions sel (the tracker's pick)
             w, vv = _eig_each(E[sel], J[sel], None if A is None else A[sel])
             cand = (w.imag >= -1e-12) | ~osc[sel][:, None]
             j = tracking.follow_each(p_ref[sel], v_ref[:, sel], w, vv, W, cand)
@@ -163,7 +163,7 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
             # reduced frequency), shared by the others from the column of the root the tracker picks among its
             # roots; kept in slot m (its own slot may be refreshed later at this speed)
             top = int(np.argmax(om))
-            w_top, vv_top = solve_full_at(np.array([top]))
+            w_top, vv_top = solve_full(np.array([top]))
             full[top] = False
             rest_ = np.flatnonzero(np.arange(active.size) != top)
             on_speed[:] = False
@@ -192,8 +192,6 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
             p[active[got]], v[:, active[got]] = f.p[f.certified], f.v[:, f.certified]
             wmax[active[got]] = f.wmax[f.certified]
             full[got] = False
-
-        solve_full = solve_full_at
 
         rest = np.flatnonzero(full)
         shared = bases is not None and A is not None and rest.size >= SHARE_MIN
