@@ -22,6 +22,7 @@ by the section's twist (the feedback that makes reversal), for modal and exact b
 
 from __future__ import annotations
 
+import casadi as ca
 import numpy as np
 import pytest
 from scipy.optimize import brentq
@@ -90,19 +91,36 @@ def analytic_reversal(L: float, fc: float = 1.0) -> float:
     return x * x * GJ / (L * L * CHORD * CHORD * e * a)
 
 
+_FLAP_ROWS: dict = {}  # id(model) -> (model, its flap_rows function): built once per model
+
+
+def flap_rows(model):
+    """(xdot, x, u, w, p) -> (J_qd,q, Bu_qd,flap, dshear/dq, dshear/dflap): the blocks of the model's exact
+    jacobians (J = -dr/dx, Bu = -dr/du, the outputs' dy/dx, dy/du) that lift_per_flap reads, differentiated as
+    rows of the residual and of the root shear alone, not as the whole E, J, Bu of lin_states and every output's
+    jacobian in xdot, x, u, w (output_jacobians), which it does not read and which took most of this module's
+    time (the lattice models' whole jacobians)."""
+    if id(model) not in _FLAP_ROWS:
+        s, lay = model.symbols, model.layout
+        iq, iqd = list(lay.groups["q"]), list(lay.groups["qd"])
+        q, flap = s.x[iq], s.u[0]
+        r = s.residual[iqd]
+        shear = model.functions.outputs()(*s.inputs)[model.output_names.index("wing.root_shear")]
+        f = ca.Function("flap_rows", s.inputs, [-ca.jacobian(r, q), -ca.jacobian(r, flap), ca.jacobian(shear, q),
+                                                ca.jacobian(shear, flap)])
+        _FLAP_ROWS[id(model)] = (model, f)
+    return _FLAP_ROWS[id(model)][1]
+
+
 def lift_per_flap(model, q: float, fc: float = 1.0) -> float:
     """d(root shear)/d(delta) of the flexible clamped wing at dynamic pressure q (N/rad): the static aeroelastic
-    increment solved with the model's exact jacobian about the undeformed equilibrium at zero incidence."""
-    lay = model.layout
-    iq, iqd = lay.groups["q"], lay.groups["qd"]
-    shear = model.output_names.index("wing.root_shear")
+    increment solved with the model's exact jacobian about the undeformed equilibrium at zero incidence (its
+    blocks: flap_rows)."""
     eq = clamped_equilibrium(model, Condition(SPEED, q / (0.5 * SPEED**2), fc=fc, g=0.0))
     xd = np.zeros_like(eq.x)
-    _, J, Bu = model.functions.dense("lin_states")(xd, eq.x, eq.u, eq.w, eq.p)  # no wind columns: not read
-    _, _, dyx, dyu, _ = model.functions.dense("output_jacobians")(xd, eq.x, eq.u, eq.w, eq.p)
-    dx = np.zeros(eq.x.size)
-    dx[iq] = -np.linalg.solve(J[np.ix_(iqd, iq)], Bu[iqd, 0])
-    return float(dyx[shear] @ dx + dyu[shear, 0])
+    J, Bu, dyq, dyu = (np.asarray(a) for a in flap_rows(model)(xd, eq.x, eq.u, eq.w, eq.p))
+    dq = -np.linalg.solve(J, Bu[:, 0])
+    return float(dyq[0] @ dq + dyu[0, 0])
 
 
 def reversal(model, q_guess: float, fc: float = 1.0) -> float:
