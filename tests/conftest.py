@@ -21,6 +21,15 @@ FIGURE_PROCESS_TESTS = {"test_figures", "test_interrupts"}
 # one-test test_flying_wing_centre to the end).
 LONGEST_FIRST = ("test_tuzcu", "test_flying_wing", "test_flying_wing_exact", "test_flying_wing_centre", "test_steele",
                  "test_exact_business_jet", "test_nguyen", "test_hale_wing", "test_hale_aircraft")
+# The first stage's (-m 'not reference') costliest groups, first in the same way: by the sum of their tests' times
+# (setup and call, --durations=60, at 3778628, load 9-15, so high by 2-3x; the one-test Dask comparison of
+# test_study, the two README examples of test_readme and the whole processes of test_interrupts are few tests each,
+# so pytest-xdist's order, most tests first, started them among the last 15 of the 71 groups, where the long one
+# left last sets the stage's end). After them the rest, most tests first: many short groups to even the two out.
+FIRST_STAGE_LONGEST = ("test_interrupts", "test_study", "test_export", "test_dlm_free_state_space",
+                       "test_block_jacobian", "test_exact_curved", "test_dlm_model", "test_readme", "test_correction",
+                       "test_exact_component", "test_placement", "test_robustness", "test_runner", "test_loads_envelope",
+                       "test_cli", "test_control_reversal")
 
 
 def pytest_configure(config):
@@ -179,7 +188,7 @@ def pytest_collection_modifyitems(config, items):
     are built once, in one worker; a regression module joins its paper's module (test_regression_X with test_X),
     which runs the same scenario once per session (scenario_once), and the modules of SHARED_GROUPS join the group
     they name (one model for them all: the session fixtures above). In an xdist worker the items go group by group:
-    LONGEST_FIRST's groups in its order, then the others with the most tests first (pytest-xdist's own order),
+    LONGEST_FIRST's and FIRST_STAGE_LONGEST's groups in their order, then the others with the most tests first (pytest-xdist's own order),
     each group's tests in their order."""
     groups: dict[str, list] = {}
     for item in items:
@@ -188,6 +197,8 @@ def pytest_collection_modifyitems(config, items):
         item.add_marker(pytest.mark.xdist_group(name))
         groups.setdefault(name, []).append(item)
     if hasattr(config, "workerinput"):
+        first = LONGEST_FIRST + FIRST_STAGE_LONGEST
+
         def rank(name):
-            return (LONGEST_FIRST.index(name) if name in LONGEST_FIRST else len(LONGEST_FIRST), -len(groups[name]))
+            return (first.index(name) if name in first else len(first), -len(groups[name]))
         items[:] = [item for name in sorted(groups, key=rank) for item in groups[name]]
