@@ -18,6 +18,11 @@ def test_step_key_table_is_generated_from_the_schema(root):
 
 
 def test_python_examples_run(root, capsys):
+    """README's Python examples, run as written (their own models: a user's first run builds them). Over 60 s on a
+    loaded machine (69 s in a suite run at load 9-15, 3778628): they build two models (Goland's wing, the business
+    jet with quasi-steady strips), sweep the p-k method over 13 speeds, trim the jet, march its 2 s gust and
+    linearize it three times; none of it is shared with another module's fixture, since the examples must run as
+    a reader copies them."""
     blocks = re.findall(r"```python\n(.*?)```", _readme(root), re.S)
     assert blocks
     cwd = os.getcwd()
