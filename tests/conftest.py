@@ -21,15 +21,19 @@ FIGURE_PROCESS_TESTS = {"test_figures", "test_interrupts"}
 # one-test test_flying_wing_centre to the end).
 LONGEST_FIRST = ("test_tuzcu", "test_flying_wing", "test_flying_wing_exact", "test_flying_wing_centre", "test_steele",
                  "test_exact_business_jet", "test_nguyen", "test_hale_wing", "test_hale_aircraft")
-# The first stage's (-m 'not reference') costliest groups, first in the same way: by the sum of their tests' times
-# (setup and call, --durations=60, at 3778628, load 9-15, so high by 2-3x; the one-test Dask comparison of
-# test_study, the two README examples of test_readme and the whole processes of test_interrupts are few tests each,
-# so pytest-xdist's order, most tests first, started them among the last 15 of the 71 groups, where the long one
-# left last sets the stage's end). After them the rest, most tests first: many short groups to even the two out.
-FIRST_STAGE_LONGEST = ("test_interrupts", "test_study", "test_export", "test_dlm_free_state_space",
-                       "test_block_jacobian", "test_exact_curved", "test_dlm_model", "test_readme", "test_correction",
-                       "test_exact_component", "test_placement", "test_robustness", "test_runner", "test_loads_envelope",
-                       "test_cli", "test_control_reversal")
+# The first stage's (-m 'not reference') costliest groups, first in the same way, by the sum of their tests' wall
+# times in a suite run (--durations=0 at 70c719f, load 4-12, so high by 2-3x: test_interrupts 146 s, test_export's
+# group 130, test_study 129, test_dlm_free_state_space's 120, then 84-78, 49-30). The one-test Dask comparison of
+# test_study and the two README examples of test_readme are few tests each, so pytest-xdist's order, most tests
+# first, started them 58th and 66th of the 71 groups (test_interrupts, 9 tests, 24th), where a long one left last
+# sets the stage's end. test_study comes before test_interrupts so that the same process takes them one
+# after the other (a process is sent its next group when two of its tests are left): the Dask cluster's processes
+# do not run beside the interrupts' timed whole processes. After these the rest, most tests first: many short
+# groups to even the two processes out (in that run their sums of test times were 691 and 689 s).
+FIRST_STAGE_LONGEST = ("test_study", "test_export", "test_interrupts", "test_dlm_free_state_space",
+                       "test_block_jacobian", "test_robustness", "test_dlm_model", "test_exact_curved",
+                       "test_exact_component", "test_loads_envelope", "test_runner", "test_readme", "test_correction",
+                       "test_placement")
 
 
 def pytest_configure(config):
