@@ -34,19 +34,29 @@ def block_function(sym: ModelSymbols) -> ca.Function:
     """(xdot, x, u, w, p) -> (B_v, B_z, d_v, d_z) at z = z(v) (sparse), v = [xdot, x, u, w], z the cuts other
     than the loads on the beams' points: those read no other load, so they are eliminated here by sparse products
     of their local blocks (z_l = d_lv v + d_lk z_k; B and the resultants then read the node states through them),
-    which leaves the triangular solve to the chain, node states and resultants (a third of the cuts)."""
+    which leaves the triangular solve to the chain, node states and resultants (a third of the cuts).
+
+    An MX function: the jacobians JB = dB/d[v, z], JD = dd/d[v, z] are template_jacobian.Deferred, their
+    nonzeros one MX vector (template_jacobian.Pool: each kind of unit's template one mapped call over its units, the
+    other derivatives one SX function), and the four sparse products are MX products (numerical). Built so, not as
+    one SX function with the templates inlined and the products symbolic (before fast36: 4.1M instructions at 45
+    elements per wing), the function takes about half the instructions, 2-3 s less CPU to build and 190 MB less
+    memory at 45 elements (NOTES-setup36.md, NOTES-fast36.md). The numbers are the inlined build's to rounding,
+    not bit for bit: CasADi folds constants while it builds SX operations (SXElem::binary, casadi/core/sx_elem.cpp;
+    template_jacobian's docstring), in the inlined templates and in the symbolic products (a constant entry of one
+    factor folded into a c * x entry of the other), which a numerical evaluation makes as two roundings; per
+    output max |difference| / max |entry| = 1.3e-16 at 45 elements (NOTES-setup36.md section 4)."""
     b = sym.blocks
     v = ca.vertcat(sym.xdot, sym.x, sym.u, sym.w)
     nv, vz = v.numel(), ca.vertcat(v, b.z)
     ins = [ca.MX.sym(n, sx.sparsity()) for n, sx in zip(("xdot", "x", "u", "w", "p"), sym.inputs)]
     values = ca.Function("chain_values", sym.inputs, [b.values])
-    # the rows of a unit by their kind's template (template_jacobian.py: the same expressions, built once per kind
-    # of unit: a section's loads, an element's generalized forces, a strip's lag equations), each kind's template
-    # one mapped call over its units in the function (not inlined: the same operations, 1-2 s less to build at 45
-    # elements per wing); the other derivatives one SX function
+    # the rows of a unit by their kind's template (template_jacobian.py: built once per kind of unit: a section's
+    # loads, an element's generalized forces, a strip's lag equations), one mapped call per kind; the other
+    # derivatives one SX function
     pool = Pool(ca.vertcat(*sym.inputs, b.z))
-    JB = _arrow_jacobian(b.residual, vz, b.residual_units or None, pool)
-    JD = _arrow_jacobian(b.definitions, vz, b.units or None, pool)
+    JB = _arrow_jacobian(b.residual, vz, pool, b.residual_units or None)
+    JD = _arrow_jacobian(b.definitions, vz, pool, b.units or None)
     nz, where = pool.nonzeros(ca.vertcat(*ins, values(*ins)))
     JB, JD = JB.mx(nz, where), JD.mx(nz, where)
     at, leaf = 0, np.zeros(b.z.numel(), bool)
@@ -67,8 +77,10 @@ def block_function(sym: ModelSymbols) -> ca.Function:
 
 
 def called_instructions(f: ca.Function) -> int:
-    """The instructions of the SX functions an MX function calls (each once; block_function's symbolic size): a
-    mapped function's once per unit it maps (the instructions it evaluates, as if inlined)."""
+    """The instructions of the SX functions an MX function calls (each function once; block_function's symbolic
+    size): a mapped function's once per unit it maps (the instructions it evaluates, as many as the template's
+    copies inlined would have). Functions are told apart by their object, not their name (every template's map of
+    N units is called ``mapN_template_jacobian``)."""
     if f.is_a("SXFunction"):
         return f.n_instructions()
     if f.is_a("Map"):
@@ -79,7 +91,7 @@ def called_instructions(f: ca.Function) -> int:
         node = f.instruction_MX(i)
         if node.is_call():
             g = node.which_function()
-            seen[g.name()] = called_instructions(g)
+            seen[hash(g)] = called_instructions(g)  # CasADi's hash: the shared object's address
     return sum(seen.values())
 
 
@@ -103,37 +115,26 @@ def _by_level(sp_dz: ca.Sparsity) -> np.ndarray:
     return np.argsort(_levels(sp_dz), kind="stable")
 
 
-def _arrow_jacobian(expr, wrt, units=None, pool=None):
+def _arrow_jacobian(expr, wrt, pool: Pool, units=None) -> Deferred:
     """ca.jacobian(expr, wrt) with its dense rows (the body's equations: sums of every load) taken apart: with
     them, no two columns could share a seed (and no two rows, where every row reads the body states), so
     CasADi's colouring would seed each column alone; without them the sparse rows colour well, the few dense
     ones take a seed each in reverse mode (the arrowhead pattern). The sparse rows' jacobian is
     ``_split_forward``'s (the same expressions as CasADi's one call); ``units`` (one per row, or None) as
-    template_jacobian.forward_jacobian takes them, for the rows differentiated in forward mode; with a ``pool``,
-    template_jacobian.Deferred (its nonzeros in the pool)."""
+    template_jacobian.forward_jacobian takes them, for the rows differentiated in forward mode; the result a
+    template_jacobian.Deferred, its nonzeros in ``pool``."""
     sparsity = ca.jacobian_sparsity(expr, wrt)
     counts = np.diff(np.asarray(sparsity.T.colind()))  # nonzeros per row
     if not counts.size:
-        return _deferred(ca.jacobian(expr, wrt), pool)
+        return Deferred.of_sx(ca.jacobian(expr, wrt), pool)
     dense = counts > 8 * max(float(np.median(counts)), 1.0) + 16
     if not dense.any() or dense.all():
-        return _split_forward(expr, wrt, counts, units, sparsity, pool)
+        return _split_forward(expr, wrt, counts, pool, units, sparsity)
     thin, thick = np.flatnonzero(~dense), np.flatnonzero(dense)
-    parts = [_split_forward(expr[thin.tolist()], wrt, counts[thin], None if units is None else np.asarray(units)[thin],
-                            None, pool), _deferred(ca.jacobian(expr[thick.tolist()], wrt), pool)]
-    order = np.argsort(np.concatenate([thin, thick]))
-    return _rows(parts, order, pool)
-
-
-def _deferred(J: ca.SX, pool):
-    return J if pool is None else Deferred.of_sx(J, pool)
-
-
-def _rows(parts, order, pool):
-    """``vertcat(*parts)[order, :]``: SX, or template_jacobian.Deferred with a pool."""
-    if pool is None:
-        return ca.vertcat(*parts)[order.tolist(), :]
-    return Deferred.vertcat(parts).rows(order)
+    parts = [_split_forward(expr[thin.tolist()], wrt, counts[thin], pool,
+                            None if units is None else np.asarray(units)[thin]),
+             Deferred.of_sx(ca.jacobian(expr[thick.tolist()], wrt), pool)]
+    return Deferred.vertcat(parts).rows(np.argsort(np.concatenate([thin, thick])))
 
 
 # CasADi's choice between forward and reverse mode for an SX jacobian (FunctionInternal::get_partition): forward
@@ -143,7 +144,7 @@ def _rows(parts, order, pool):
 AD_WEIGHT, FORWARD_BATCH = 0.33, 64
 
 
-def _split_forward(expr, wrt, counts, units=None, sparsity=None, pool=None):
+def _split_forward(expr, wrt, counts, pool: Pool, units=None, sparsity=None) -> Deferred:
     """ca.jacobian(expr, wrt), the same expressions, cheaper where CasADi takes forward mode: a few rows with many
     nonzeros (the force rows of the body, sums of every strip's load: 300 at 45 elements per wing) set the number
     of forward directions (colours) for every row, and each direction is a sweep over the whole graph (8 s of
@@ -152,23 +153,24 @@ def _split_forward(expr, wrt, counts, units=None, sparsity=None, pool=None):
     is the same expression whichever outputs are differentiated with it (the seeds of one colour never meet in a
     row that reads them), so the numbers are the same bit for bit. Where CasADi's pick of the mode is not clearly
     forward (within 10 % of its threshold), or no row is wide, the one call. With ``units`` (one per row: see
-    template_jacobian.py), the rows in forward mode of a unit by their templates: the same expressions;
-    ``sparsity`` the jacobian's, if known; ``pool`` as _arrow_jacobian's."""
+    template_jacobian.py), the rows in forward mode of a unit by their templates (the same operations, evaluated
+    by mapped calls: the numbers to rounding, template_jacobian's docstring);
+    ``sparsity`` the jacobian's, if known; ``pool`` as _arrow_jacobian's (the result a Deferred)."""
     wide = counts > max(FORWARD_BATCH, 2 * float(np.median(counts)))
     if (not wide.any() or wide.all()) and units is None:
-        return _deferred(ca.jacobian(expr, wrt), pool)
+        return Deferred.of_sx(ca.jacobian(expr, wrt), pool)
     sp = ca.jacobian_sparsity(expr, wrt) if sparsity is None else sparsity
     forward, reverse = sp.uni_coloring(sp.T).size2(), sp.T.uni_coloring(sp).size2()
     if not 1.1 * AD_WEIGHT * forward < (1 - AD_WEIGHT) * reverse:
-        return _deferred(ca.jacobian(expr, wrt), pool)
+        return Deferred.of_sx(ca.jacobian(expr, wrt), pool)
     units = np.full(counts.size, -1) if units is None else np.asarray(units)
     if not wide.any() or wide.all():  # CasADi's one call is in forward mode (above)
-        return forward_jacobian(expr, wrt, units, sp, pool)
+        return forward_jacobian(expr, wrt, units, pool, sp)
     a, b = np.flatnonzero(wide), np.flatnonzero(~wide)
     pattern = ca.DM(sp, 1.0)  # the rows' sparsity, for the templates' check
-    parts = [forward_jacobian(expr[r.tolist()], wrt, units[r], pattern[r.tolist(), :].sparsity(), pool)
+    parts = [forward_jacobian(expr[r.tolist()], wrt, units[r], pool, pattern[r.tolist(), :].sparsity())
              for r in (a, b)]
-    return _rows(parts, np.argsort(np.concatenate([a, b])), pool)
+    return Deferred.vertcat(parts).rows(np.argsort(np.concatenate([a, b])))
 
 
 class BlockJacobian:

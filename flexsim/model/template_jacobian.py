@@ -10,20 +10,33 @@ pieces of the same kind have the same algorithm up to their constants (stations,
 per kind the algorithm is rebuilt once with its constants as inputs (a template), its forward-mode jacobian taken
 once, and that jacobian called on each piece's symbols and constants.
 
+The jacobian is ``Deferred``: its nonzeros are places in a ``Pool``, which makes them one MX vector of the
+symbols (``Pool.nonzeros``): each group of units of one template **one mapped call** (``fn.map(N)``: the
+template's jacobian evaluated numerically on each unit's symbols and constants), and the derivatives of the other
+rows one SX function. Not inlined: inlining (calling the template on SX) costs 0.35 us per instruction of every
+unit's copy and makes a function of 4.1M instructions at 45 elements per wing (1.9M with the maps, each template
+counted once per unit: block_jacobian.called_instructions); mapped, the block function builds 2-3 s faster at 45
+elements and takes 190 MB less (NOTES-setup36.md, NOTES-fast36.md).
+
 Exactness: the template's algorithm is the piece's, instruction for instruction, so its forward derivatives are
 the operations CasADi's forward mode makes on the piece (a forward-mode derivative of an output is the same
-expression whichever other outputs or columns are differentiated with it: block_jacobian._split_forward); the
-constants come back as themselves when the template is called, and CasADi folds them as it builds the call's
-graph, as it folded them while differentiating the piece. Two pieces are of one kind when their printed algorithms
-(Function.str(True), the constants masked) are the same text: the same operations on the same work variables,
-inputs and outputs. ``pow`` prints the same for a constant and a variable exponent, so a kind with it (or with any
-operation outside ``_SAFE``) is differentiated by CasADi directly. The result's sparsity is checked against
-``ca.jacobian_sparsity``; the numbers are the same bit for bit on the flying wing's load rows (tmpl35's A/B).
+expression whichever other outputs or columns are differentiated with it: block_jacobian._split_forward). Two
+pieces are of one kind when their printed algorithms (Function.str(True), the constants masked) are the same text:
+the same operations on the same work variables, inputs and outputs. ``pow`` prints the same for a constant and a
+variable exponent, so a kind with it (or with any operation outside ``_SAFE``) is differentiated by CasADi directly.
+The result's sparsity is checked against ``ca.jacobian_sparsity``. The numbers are CasADi's to rounding, not bit
+for bit: CasADi simplifies an SX operation by the values of its constant operands as it builds it (SXElem::binary,
+casadi/core/sx_elem.cpp: c1 * (c2 * x) -> (c1 c2) * x, (x / c) * c -> x, the swap x * c -> c * x, and the rules
+of equal operands, equal constants being equal nodes), so CasADi's own derivative of a piece, or a template
+inlined with the piece's constants, folds constants that the mapped call, evaluating the template's operations as
+they are, multiplies one after the other. Measured (block function at 45 elements per wing, 3 inputs): per output
+max |difference| / max |entry| = 1.3e-16 (tests/test_template_jacobian.py asserts 1e-14 of the largest entry).
+The constants that an operation other than +, - and * reads stay numbers in the template (``_baked``), so the units
+of a kind are grouped by their values too.
 """
 
 from __future__ import annotations
 
-import os as _os
 import re
 
 import casadi as ca
@@ -38,13 +51,12 @@ _SAFE = frozenset(getattr(ca, n) for n in (
     "OP_EQ", "OP_NE", "OP_NOT", "OP_AND", "OP_OR", "OP_FLOOR", "OP_CEIL", "OP_COPYSIGN"))
 
 
-def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, sparsity: ca.Sparsity | None = None, pool: Pool | None = None):
-    """``ca.jacobian(expr, wrt, {"allow_reverse": False})``: the rows of each unit (``units[i]``: row i's unit,
-    -1 none) through their kind's template, the others by CasADi (module docstring). ``wrt`` a vector of
-    symbols; symbols of ``expr`` not in it (parameters) are inputs of the templates, not differentiated;
-    ``sparsity`` the jacobian's (ca.jacobian_sparsity), if known. With a ``pool``, a ``Deferred`` jacobian: each
-    group of units of one template one mapped call of it (the template's jacobian evaluated per unit, not
-    inlined), the other rows' derivatives SX nonzeros of the pool."""
+def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, pool: Pool, sparsity: ca.Sparsity | None = None) -> Deferred:
+    """``ca.jacobian(expr, wrt, {"allow_reverse": False})`` (to rounding: module docstring) as a ``Deferred``
+    jacobian of ``pool``: the rows of each unit (``units[i]``: row i's unit, -1 none) through their kind's template,
+    each group of units of one template one mapped call of it, the other rows' derivatives CasADi's (SX nonzeros
+    of the pool). ``wrt`` a vector of symbols; symbols of ``expr`` not in it (parameters) are inputs of the
+    templates, not differentiated; ``sparsity`` the jacobian's (ca.jacobian_sparsity), if known."""
     units = np.asarray(units, dtype=np.int64)
     n_rows, n_cols = expr.numel(), wrt.numel()
     col_of = {w.element_hash(): i for i, w in enumerate(ca.vertsplit(wrt))}
@@ -72,60 +84,32 @@ def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, sparsity: ca.Sparsity | Non
             loose += [m[0] for m in members]
             continue
         dvars = [j for j, x in enumerate(d) if x]
-        same: dict[tuple, list] = {}  # the members by their baked constants (places, values)
+        same: dict[tuple, list] = {}  # the members by the values of their baked constants
         for rows, syms, consts, f in members:
             values = np.array([f.instruction_constant(k) for k in consts], dtype=float)
-            kept = baked if pool is None else _evaluated(values, baked)
-            same.setdefault((tuple(kept), tuple(values[kept].tolist())), []).append((rows, syms, values))
-        work = list(same.items())
-        while work:
-            (kept_at, kept), group = work.pop(0)
+            same.setdefault(tuple(values[baked].tolist()), []).append((rows, syms, values))
+        lifted = np.setdiff1d(np.arange(len(members[0][2])), baked)
+        for kept, group in same.items():
             if len(group) < 2:  # a template of one would cost more than CasADi's derivative
                 loose += [g[0] for g in group]
                 continue
-            fn, Jr, Jc = _template_jacobian(members[0][3], algorithm, list(kept_at), kept, dvars)
-            lifted = np.setdiff1d(np.arange(len(members[0][2])), kept_at)
-            if pool is not None:
-                unsafe = [] if _os.environ.get('FLEXSIM_TJ_NO_UNSAFE') else _unsafe(fn)  # EXPERIMENT toggle
-                if unsafe:  # keep those as numbers too: the group by their values
-                    more = tuple(sorted(set(kept_at).union(lifted[unsafe].tolist())))
-                    split: dict[tuple, list] = {}
-                    for g in group:
-                        split.setdefault((more, tuple(g[2][list(more)].tolist())), []).append(g)
-                    work += list(split.items())
-                    continue
-            for rows, syms, values in group:
+            fn, Jr, Jc = _template_jacobian(members[0][3], algorithm, baked, kept, dvars)
+            for rows, syms, _ in group:
                 cols = np.array([col_of[syms[j].element_hash()] for j in dvars], dtype=np.int64)
                 r_all.append(rows[Jr])
                 c_all.append(cols[Jc])
-                if pool is None:
-                    nz_all.append(fn(ca.vertcat(*syms), ca.DM(values[lifted].reshape(-1, 1))))
-            if pool is not None:
-                first = pool.add_call(fn, np.array([[pool.index[x.element_hash()] for x in g[1]] for g in group]).T,
-                                      np.array([g[2][lifted] for g in group], dtype=float).reshape(len(group), -1).T)
-                nz_all += np.split(first, len(group))
+            first = pool.add_call(fn, np.array([[pool.index[x.element_hash()] for x in g[1]] for g in group]).T,
+                                  np.array([g[2][lifted] for g in group], dtype=float).reshape(len(group), -1).T)
+            nz_all += np.split(first, len(group))
     rest = np.concatenate(loose)
     if rest.size:
         Jrest = ca.jacobian(expr[rest.tolist()], wrt, _FORWARD)
         rr, cc = (np.asarray(a, dtype=np.int64) for a in Jrest.sparsity().get_triplet())
         r_all.append(rest[rr])
         c_all.append(cc)
-        if pool is None:
-            nz_all.append(Jrest.nz[:] if Jrest.nnz() else ca.SX(0, 1))
-        else:
-            nz_all.append(pool.add_sx(Jrest.nz[:] if Jrest.nnz() else ca.SX(0, 1)))
-    if pool is not None:
-        cat = (lambda a: np.concatenate(a) if a else np.zeros(0, np.int64))
-        J = Deferred((n_rows, n_cols), cat(r_all), cat(c_all), cat(nz_all))
-        if J.sparsity() != (ca.jacobian_sparsity(expr, wrt) if sparsity is None else sparsity):
-            raise RuntimeError("forward_jacobian: the templates' sparsity is not the jacobian's")
-        return J
-    if not r_all:
-        return ca.SX(n_rows, n_cols)
-    r, c = np.concatenate(r_all), np.concatenate(c_all)
-    order = np.lexsort((r, c))  # CasADi's nonzeros are column-major
-    J = ca.SX(ca.Sparsity.triplet(n_rows, n_cols, r[order].tolist(), c[order].tolist()),
-              ca.vertcat(*nz_all)[order.tolist()])
+        nz_all.append(pool.add_sx(Jrest.nz[:] if Jrest.nnz() else ca.SX(0, 1)))
+    cat = (lambda a: np.concatenate(a) if a else np.zeros(0, np.int64))
+    J = Deferred((n_rows, n_cols), cat(r_all), cat(c_all), cat(nz_all))
     if J.sparsity() != (ca.jacobian_sparsity(expr, wrt) if sparsity is None else sparsity):
         raise RuntimeError("forward_jacobian: the templates' sparsity is not the jacobian's")
     return J
@@ -243,78 +227,6 @@ def _baked(algorithm: list[tuple]):
                 baked.update(const_at[j] for j in i if j in const_at)
         const_at.pop(o[0], None)
     return sorted(baked)
-
-
-_SPECIAL = frozenset((0.0, 1.0, -1.0, 2.0, -2.0, 0.5, -0.5))
-
-
-def _evaluated(values: np.ndarray, baked: list[int]) -> list[int]:
-    """The constants a template evaluated numerically (a mapped call: Pool) keeps as numbers: the ``baked`` ones,
-    and those whose value is special (0, +-1, +-2, +-1/2) or that of another constant of the unit. CasADi
-    simplifies an expression as it builds it by the values of constants (0 * x -> 0) and by the identity of its
-    operands ((a * y) / y -> a, x - x -> 0), and equal constants are one node; so inlined, such a constant could
-    make the piece's expressions other than the template's (an identity rule: other rounding), while evaluated,
-    the template's operations are made as they are."""
-    value, seen = np.asarray(values, float), {}
-    for v in np.abs(value).tolist():
-        seen[v] = seen.get(v, 0) + 1
-    extra = [k for k, v in enumerate(value.tolist()) if v in _SPECIAL or seen[abs(v)] > 1 or v != v]
-    return sorted(set(baked).union(extra))
-
-
-_CONSTANT_RULES = frozenset((ca.OP_ADD, ca.OP_SUB, ca.OP_MUL, ca.OP_DIV))
-
-
-def _unsafe(fn: ca.Function) -> list[int]:
-    """The lifted constants (entries of ``fn``'s second input) that CasADi could simplify with, were ``fn`` inlined
-    with them as numbers, by rules that depend on an operand's being a constant: constants folded, reordered or
-    cancelled (c1 * (c2 * x) -> (c1 c2) * x, (x / c) * c -> x), all one level deep (SXElem::binary). A lifted
-    constant is safe where every operation reading it has no other constant operand and no operand that itself reads a
-    constant, and every operation reading that one's result has no constant operand: then the operations are the
-    same whether the constant is a number or a symbol, and the mapped call evaluates what inlining would build."""
-    kind: list[int] = []  # per instruction: -2 an operation, -1 a constant (OP_CONST), j >= 0 lifted constant j
-    reads: list[tuple] = []  # the instructions whose results an instruction reads
-    ops: list[int] = []
-    at: dict[int, int] = {}  # work variable -> the instruction that last wrote it
-    for k in range(fn.n_instructions()):
-        op = fn.instruction_id(k)
-        ops.append(op)
-        if op == ca.OP_OUTPUT:
-            kind.append(-2)
-            reads.append(())
-            continue
-        i, o = fn.instruction_input(k), fn.instruction_output(k)
-        if op == ca.OP_INPUT:
-            kind.append(i[1] if i[0] == 1 else -2)
-            reads.append(())
-        elif op == ca.OP_CONST:
-            kind.append(-1)
-            reads.append(())
-        else:
-            kind.append(-2)
-            reads.append(tuple(at[j] for j in i))
-        at[o[0]] = k
-    const = [c != -2 for c in kind]
-    # an operation reading a constant, or its negation or if_else_zero (rules move those outward: -(a) * c ->
-    # -(a * c)); carry: the lifted constants it reads so
-    near, carry = [False] * len(kind), [()] * len(kind)
-    for k, r in enumerate(reads):
-        if any(const[j] for j in r):
-            near[k], carry[k] = True, tuple(kind[j] for j in r if kind[j] >= 0)
-        elif ops[k] in (ca.OP_NEG, ca.OP_IF_ELSE_ZERO) and any(near[j] for j in r):
-            near[k], carry[k] = True, tuple(c for j in r for c in carry[j])
-    unsafe = set()
-    for k, r in enumerate(reads):
-        lifted = [kind[j] for j in r if kind[j] >= 0]
-        if not lifted:
-            continue
-        if len(r) < 2 or sum(const[j] or near[j] for j in r) > 1:
-            unsafe.update(lifted)
-    for k, r in enumerate(reads):  # the readers of an operation that read a lifted constant
-        for j in r:
-            if near[j] and any(const[m] for m in r if m != j):
-                unsafe.update(carry[j])
-    return sorted(unsafe)
 
 
 def _template_jacobian(f: ca.Function, algorithm: list[tuple], baked: list[int], kept: tuple, dvars: list[int]):
