@@ -8,8 +8,9 @@ elements (every element's expressions rebuilt along the chain) would make the co
 100 about 6 times the cost of the 10 from 10 to 20. Measured: I(10) = 27.8k, I(20) = 39.3k, I(100) = 128.6k
 instructions, 1144 and 1116 per added element. The same for the function of the residual's local blocks
 (functions.lin_blocks, model/block_jacobian.py: the jacobians of the cut form, from which the model's E, J, Bu,
-Bw follow numerically): 380k, 481k at 10 and 20 elements (lin, ca.jacobian of the whole residual: 0.92M, 2.34M,
-and 36.4M at 100)."""
+Bw follow numerically; its templates are mapped calls, counted once per unit they map, the instructions it
+evaluates): 321k, 420k, 1.16M at 10, 20 and 100 elements, 9870 and 9254 per added element (lin, ca.jacobian of
+the whole residual: 0.92M, 2.34M, and 36.4M at 100)."""
 
 import casadi as ca
 import pytest

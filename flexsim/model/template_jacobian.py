@@ -14,9 +14,10 @@ The jacobian is ``Deferred``: its nonzeros are places in a ``Pool``, which makes
 symbols (``Pool.nonzeros``): each group of units of one template **one mapped call** (``fn.map(N)``: the
 template's jacobian evaluated numerically on each unit's symbols and constants), and the derivatives of the other
 rows one SX function. Not inlined: inlining (calling the template on SX) costs 0.35 us per instruction of every
-unit's copy and makes a function of 4.1M instructions at 45 elements per wing (1.9M with the maps, each template
-counted once per unit: block_jacobian.called_instructions); mapped, the block function builds 2-3 s faster at 45
-elements and takes 190 MB less (NOTES-setup36.md, NOTES-fast36.md).
+unit's copy and made the block function one SX function of 4.1M instructions at 45 elements per wing; mapped, each
+template is built once and evaluated per unit (3.5M instructions evaluated, block_jacobian.called_instructions),
+and the 45-element setup takes about 1.2 s less (of 10), its peak memory 620 -> 430 MB
+(NOTES-setup36.md, NOTES-fast36.md).
 
 Exactness: the template's algorithm is the piece's, instruction for instruction, so its forward derivatives are
 the operations CasADi's forward mode makes on the piece (a forward-mode derivative of an output is the same
@@ -30,7 +31,8 @@ casadi/core/sx_elem.cpp: c1 * (c2 * x) -> (c1 c2) * x, (x / c) * c -> x, the swa
 of equal operands, equal constants being equal nodes), so CasADi's own derivative of a piece, or a template
 inlined with the piece's constants, folds constants that the mapped call, evaluating the template's operations as
 they are, multiplies one after the other. Measured (block function at 45 elements per wing, 3 inputs): per output
-max |difference| / max |entry| = 1.3e-16 (tests/test_template_jacobian.py asserts 1e-14 of the largest entry).
+max |difference| / max |entry| = 1.3e-16, no NaN, signed zeros (tests/test_template_jacobian.py asserts 1e-14 of
+the largest entry).
 The constants that an operation other than +, - and * reads stay numbers in the template (``_baked``), so the units
 of a kind are grouped by their values too.
 """
