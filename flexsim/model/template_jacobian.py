@@ -31,7 +31,7 @@ casadi/core/sx_elem.cpp: c1 * (c2 * x) -> (c1 c2) * x, (x / c) * c -> x, the swa
 of equal operands, equal constants being equal nodes), so CasADi's own derivative of a piece, or a template
 inlined with the piece's constants, folds constants that the mapped call, evaluating the template's operations as
 they are, multiplies one after the other. Measured (block function at 45 elements per wing, 3 inputs): per output
-max |difference| / max |entry| = 1.3e-16, no NaN, signed zeros (tests/test_template_jacobian.py asserts 1e-14 of
+max |difference| / max |entry| = 1.3e-16, no NaN, some zeros of other sign (tests/test_template_jacobian.py asserts 1e-14 of
 the largest entry).
 The constants that an operation other than +, - and * reads stay numbers in the template (``_baked``), so the units
 of a kind are grouped by their values too.
