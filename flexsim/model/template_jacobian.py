@@ -10,15 +10,31 @@ pieces of the same kind have the same algorithm up to their constants (stations,
 per kind the algorithm is rebuilt once with its constants as inputs (a template), its forward-mode jacobian taken
 once, and that jacobian called on each piece's symbols and constants.
 
+The jacobian is ``Deferred``: its nonzeros are places in a ``Pool``, which makes them one MX vector of the
+symbols (``Pool.nonzeros``): each group of units of one template **one mapped call** (``fn.map(N)``: the
+template's jacobian evaluated numerically on each unit's symbols and constants), and the derivatives of the other
+rows one SX function. Not inlined: inlining (calling the template on SX) costs 0.35 us per instruction of every
+unit's copy and made the block function one SX function of 4.1M instructions at 45 elements per wing; mapped, each
+template is built once and evaluated per unit (3.5M instructions evaluated, block_jacobian.called_instructions),
+and the 45-element setup takes about 1.2 s less (of 10), its peak memory 620 -> 430 MB
+(NOTES-setup36.md, NOTES-fast36.md).
+
 Exactness: the template's algorithm is the piece's, instruction for instruction, so its forward derivatives are
 the operations CasADi's forward mode makes on the piece (a forward-mode derivative of an output is the same
-expression whichever other outputs or columns are differentiated with it: block_jacobian._split_forward); the
-constants come back as themselves when the template is called, and CasADi folds them as it builds the call's
-graph, as it folded them while differentiating the piece. Two pieces are of one kind when their printed algorithms
-(Function.str(True), the constants masked) are the same text: the same operations on the same work variables,
-inputs and outputs. ``pow`` prints the same for a constant and a variable exponent, so a kind with it (or with any
-operation outside ``_SAFE``) is differentiated by CasADi directly. The result's sparsity is checked against
-``ca.jacobian_sparsity``; the numbers are the same bit for bit on the flying wing's load rows (tmpl35's A/B).
+expression whichever other outputs or columns are differentiated with it: block_jacobian._split_forward). Two
+pieces are of one kind when their printed algorithms (Function.str(True), the constants masked) are the same text:
+the same operations on the same work variables, inputs and outputs. ``pow`` prints the same for a constant and a
+variable exponent, so a kind with it (or with any operation outside ``_SAFE``) is differentiated by CasADi directly.
+The result's sparsity is checked against ``ca.jacobian_sparsity``. The numbers are CasADi's to rounding, not bit
+for bit: CasADi simplifies an SX operation by the values of its constant operands as it builds it (SXElem::binary,
+casadi/core/sx_elem.cpp: c1 * (c2 * x) -> (c1 c2) * x, (x / c) * c -> x, the swap x * c -> c * x, and the rules
+of equal operands, equal constants being equal nodes), so CasADi's own derivative of a piece, or a template
+inlined with the piece's constants, folds constants that the mapped call, evaluating the template's operations as
+they are, multiplies one after the other. Measured (block function at 45 elements per wing, 3 inputs): per output
+max |difference| / max |entry| = 1.3e-16, no NaN, some zeros of other sign (tests/test_template_jacobian.py asserts 1e-14 of
+the largest entry).
+The constants that an operation other than +, - and * reads stay numbers in the template (``_baked``), so the units
+of a kind are grouped by their values too.
 """
 
 from __future__ import annotations
@@ -37,11 +53,12 @@ _SAFE = frozenset(getattr(ca, n) for n in (
     "OP_EQ", "OP_NE", "OP_NOT", "OP_AND", "OP_OR", "OP_FLOOR", "OP_CEIL", "OP_COPYSIGN"))
 
 
-def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, sparsity: ca.Sparsity | None = None) -> ca.SX:
-    """``ca.jacobian(expr, wrt, {"allow_reverse": False})``: the rows of each unit (``units[i]``: row i's unit,
-    -1 none) through their kind's template, the others by CasADi (module docstring). ``wrt`` a vector of
-    symbols; symbols of ``expr`` not in it (parameters) are inputs of the templates, not differentiated;
-    ``sparsity`` the jacobian's (ca.jacobian_sparsity), if known."""
+def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, pool: Pool, sparsity: ca.Sparsity | None = None) -> Deferred:
+    """``ca.jacobian(expr, wrt, {"allow_reverse": False})`` (to rounding: module docstring) as a ``Deferred``
+    jacobian of ``pool``: the rows of each unit (``units[i]``: row i's unit, -1 none) through their kind's template,
+    each group of units of one template one mapped call of it, the other rows' derivatives CasADi's (SX nonzeros
+    of the pool). ``wrt`` a vector of symbols; symbols of ``expr`` not in it (parameters) are inputs of the
+    templates, not differentiated; ``sparsity`` the jacobian's (ca.jacobian_sparsity), if known."""
     units = np.asarray(units, dtype=np.int64)
     n_rows, n_cols = expr.numel(), wrt.numel()
     col_of = {w.element_hash(): i for i, w in enumerate(ca.vertsplit(wrt))}
@@ -73,33 +90,118 @@ def forward_jacobian(expr: ca.SX, wrt: ca.SX, units, sparsity: ca.Sparsity | Non
         for rows, syms, consts, f in members:
             values = np.array([f.instruction_constant(k) for k in consts], dtype=float)
             same.setdefault(tuple(values[baked].tolist()), []).append((rows, syms, values))
+        lifted = np.setdiff1d(np.arange(len(members[0][2])), baked)
         for kept, group in same.items():
             if len(group) < 2:  # a template of one would cost more than CasADi's derivative
                 loose += [g[0] for g in group]
                 continue
             fn, Jr, Jc = _template_jacobian(members[0][3], algorithm, baked, kept, dvars)
-            lifted = np.setdiff1d(np.arange(len(members[0][2])), baked)
-            for rows, syms, values in group:
+            for rows, syms, _ in group:
                 cols = np.array([col_of[syms[j].element_hash()] for j in dvars], dtype=np.int64)
                 r_all.append(rows[Jr])
                 c_all.append(cols[Jc])
-                nz_all.append(fn(ca.vertcat(*syms), ca.DM(values[lifted].reshape(-1, 1))))
+            first = pool.add_call(fn, np.array([[pool.index[x.element_hash()] for x in g[1]] for g in group]).T,
+                                  np.array([g[2][lifted] for g in group], dtype=float).reshape(len(group), -1).T)
+            nz_all += np.split(first, len(group))
     rest = np.concatenate(loose)
     if rest.size:
         Jrest = ca.jacobian(expr[rest.tolist()], wrt, _FORWARD)
         rr, cc = (np.asarray(a, dtype=np.int64) for a in Jrest.sparsity().get_triplet())
         r_all.append(rest[rr])
         c_all.append(cc)
-        nz_all.append(Jrest.nz[:] if Jrest.nnz() else ca.SX(0, 1))
-    if not r_all:
-        return ca.SX(n_rows, n_cols)
-    r, c = np.concatenate(r_all), np.concatenate(c_all)
-    order = np.lexsort((r, c))  # CasADi's nonzeros are column-major
-    J = ca.SX(ca.Sparsity.triplet(n_rows, n_cols, r[order].tolist(), c[order].tolist()),
-              ca.vertcat(*nz_all)[order.tolist()])
+        nz_all.append(pool.add_sx(Jrest.nz[:] if Jrest.nnz() else ca.SX(0, 1)))
+    cat = (lambda a: np.concatenate(a) if a else np.zeros(0, np.int64))
+    J = Deferred((n_rows, n_cols), cat(r_all), cat(c_all), cat(nz_all))
     if J.sparsity() != (ca.jacobian_sparsity(expr, wrt) if sparsity is None else sparsity):
         raise RuntimeError("forward_jacobian: the templates' sparsity is not the jacobian's")
     return J
+
+
+class Pool:
+    """The nonzeros of ``Deferred`` jacobians over the symbols ``syms`` (a vector of symbols: every symbol the
+    expressions read): SX vectors of them (one SX function when made MX) and mapped calls of templates (their
+    inputs the entries of ``syms`` at given places, and constants); each nonzero known by its place in the order
+    of adding (a ``Deferred``'s ``src``)."""
+
+    def __init__(self, syms: ca.SX):
+        self.syms = syms
+        self.index = {x.element_hash(): i for i, x in enumerate(ca.vertsplit(syms))}
+        self._sx: list[tuple[int, ca.SX]] = []
+        self._calls: list[tuple[int, ca.Function, np.ndarray, np.ndarray]] = []
+        self.n = 0
+
+    def add_sx(self, nz: ca.SX) -> np.ndarray:
+        """The places of an SX vector's entries."""
+        self._sx.append((self.n, nz))
+        self.n += nz.numel()
+        return np.arange(self.n - nz.numel(), self.n, dtype=np.int64)
+
+    def add_call(self, fn: ca.Function, at: np.ndarray, constants: np.ndarray) -> np.ndarray:
+        """The places of ``fn``'s nonzeros (a column; ``fn(x, c)``) for each column k of ``at`` (x = syms[at[:, k]])
+        and of ``constants`` (c), unit k's after unit k - 1's."""
+        m = fn.nnz_out(0) * at.shape[1]
+        self._calls.append((self.n, fn, np.asarray(at, np.int64), np.asarray(constants, float)))
+        self.n += m
+        return np.arange(self.n - m, self.n, dtype=np.int64)
+
+    def nonzeros(self, syms: ca.MX) -> tuple[ca.MX, np.ndarray]:
+        """(the pool's nonzeros as one MX vector of ``syms`` (the MX counterpart of the pool's symbols), the place
+        in it of each nonzero added): the SX vectors first (one SX function), then the mapped calls."""
+        where = np.zeros(self.n, np.int64)
+        parts, at = [], 0
+        if self._sx:
+            sx = ca.vertcat(*[v for _, v in self._sx])
+            parts.append(ca.Function("template_loose", [self.syms], [sx])(syms))
+            for first, v in self._sx:
+                where[first:first + v.numel()] = np.arange(at, at + v.numel())
+                at += v.numel()
+        for first, fn, ix, c in self._calls:
+            n = ix.shape[1]
+            x = ca.reshape(syms[ix.ravel(order="F").tolist()], ix.shape[0], n)
+            parts.append(ca.vec(fn.map(n)(x, ca.DM(c))))
+            m = fn.nnz_out(0) * n
+            where[first:first + m] = np.arange(at, at + m)
+            at += m
+        return (ca.vertcat(*parts) if parts else ca.MX(0, 1)), where
+
+
+class Deferred:
+    """A sparse matrix whose nonzeros are in a ``Pool``: its shape and the triplets (row r, column c, place src
+    of the nonzero in the pool), in any order."""
+
+    def __init__(self, shape: tuple[int, int], r: np.ndarray, c: np.ndarray, src: np.ndarray):
+        self.shape = (int(shape[0]), int(shape[1]))
+        self.r, self.c, self.src = (np.asarray(a, np.int64) for a in (r, c, src))
+
+    @staticmethod
+    def of_sx(J: ca.SX, pool: Pool) -> Deferred:
+        r, c = (np.asarray(a, np.int64) for a in J.sparsity().get_triplet())
+        return Deferred(J.shape, r, c, pool.add_sx(J.nz[:] if J.nnz() else ca.SX(0, 1)))
+
+    @staticmethod
+    def vertcat(parts: list[Deferred]) -> Deferred:
+        at = np.cumsum([0] + [p.shape[0] for p in parts])
+        return Deferred((int(at[-1]), parts[0].shape[1]), np.concatenate([p.r + a for p, a in zip(parts, at)]),
+                        np.concatenate([p.c for p in parts]), np.concatenate([p.src for p in parts]))
+
+    def rows(self, order) -> Deferred:
+        """``J[order, :]``, ``order`` a permutation of the rows."""
+        new = np.empty(self.shape[0], np.int64)
+        new[np.asarray(order, np.int64)] = np.arange(self.shape[0])
+        return Deferred(self.shape, new[self.r], self.c, self.src)
+
+    def _sorted(self):
+        order = np.lexsort((self.r, self.c))  # CasADi's nonzeros are column-major
+        return self.r[order], self.c[order], self.src[order]
+
+    def sparsity(self) -> ca.Sparsity:
+        r, c, _ = self._sorted()
+        return ca.Sparsity.triplet(*self.shape, r.tolist(), c.tolist())
+
+    def mx(self, nz: ca.MX, where: np.ndarray) -> ca.MX:
+        """The matrix, its nonzeros taken from ``nz``, ``where`` as ``Pool.nonzeros`` gives them."""
+        r, c, src = self._sorted()
+        return ca.MX(ca.Sparsity.triplet(*self.shape, r.tolist(), c.tolist()), nz[where[src].tolist()])
 
 
 def _algorithm(f: ca.Function) -> list[tuple]:
