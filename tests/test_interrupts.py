@@ -113,7 +113,16 @@ def _run(scen: Path, out: Path, figures: bool, sig: int | None = None, moment: t
         time.sleep(max(0.0, seen.get(anchor, 0.0) + delay - time.monotonic()))
         landed = _phase(out)
         t = time.monotonic()
-        p.send_signal(sig)  # not sent if the run had ended before the moment (it polls the process first)
+        # the GIL back at once after send_signal's system calls (its check that the run is alive, then the kill):
+        # at the default 5 ms switch interval the other run's thread could hold it in between, and a run at its
+        # very end exited meanwhile and was "signalled" as a zombie, exit 0 (kill(2) succeeds on a zombie; seen
+        # once at the end of a forked run, "landed in end", empty stderr)
+        interval = sys.getswitchinterval()
+        sys.setswitchinterval(1e-6)
+        try:
+            p.send_signal(sig)  # not sent if the run had ended before the moment (it polls the process first)
+        finally:
+            sys.setswitchinterval(interval)
         # sent as send_signal found the process: with a poll of ours before it, a run could exit in between (the
         # other run's thread may hold the GIL meanwhile, 5 ms at a time) and count as signalled with exit status 0
         sent = p.returncode is None
@@ -194,7 +203,7 @@ def test_every_interrupt_leaves_results_and_nothing_else(tmp_path, fork_server):
         code = 130 if sig == signal.SIGINT else 143
         how = "fresh" if moments[k][0] == "ready" else "forked"
         where = (f"run {k} ({how}, {signal.Signals(sig).name} {moments[k][1]:.2f} s after {moments[k][0]}, landed "
-                 f"in {r['landed']}, figures {figures}): {r['err'][-2000:]}")
+                 f"in {r['landed']}, figures {figures}, exit {r['rc']}): {r['err'][-2000:]}")
         assert r["rc"] in (code, -sig) if r["sent"] else r["rc"] == 0, where
         # about a second; a loaded machine takes longer (README: 0.65 s median, 2.5 s at most, of 273 signals
         # to goland_wing with the load at 4-7 on 2 cores; here 2.2 s once in the CLI's start-up, with the load at 5)
