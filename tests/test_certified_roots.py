@@ -100,21 +100,28 @@ def test_a_close_pair_elsewhere_does_not_block_the_certificate():
     assert abs(f.p[0] - truth[0]) < 1e-12 * abs(truth[0])
 
 
-def test_a_root_followed_from_a_basis_shared_by_another_problem():
-    """pk.solve_modes at a new speed solves the full eigenproblem of a few modes only and follows the others from
-    the nearest one's basis (Bases.share): any basis gives valid discs. Two problems with roots 2 +- 40j, 5 +- 300j,
-    -7 (states scaled 1 to 1e-3), the second's matrix the first's plus a rank-2 change (another mode's
-    aerodynamics at the same speed): its roots followed from the first's basis are certified, equal the tracker's picks on the
-    second's own full eigenproblem to 1e-12, and the shared basis is the first's."""
+def _two_problems():
+    """The shared-basis tests' setup: roots 2 +- 40j, 5 +- 300j, -7 (states scaled 1 to 1e-3); the second
+    problem's matrix the first's plus a rank-2 change (another mode's aerodynamics at the same speed: the roots
+    move by up to 0.5, a real one, the discs' radii 1-5). Returns n, A0, A1 and A0's roots and unit vectors."""
     rng = np.random.default_rng(4)
     values = np.array([2 + 40j, 2 - 40j, 5 + 300j, 5 - 300j, -7.0])
     n = len(values)
     scale = np.logspace(0, -3, n)
     A0 = _matrix(values, rng, scale)
     G, H = np.diag(scale) @ rng.standard_normal((n, 2)), rng.standard_normal((2, n)) @ np.diag(1 / scale)
-    A1 = A0 + 1e-3 * 300 * G @ H  # the roots move by up to 0.5 (a real one), the discs' radii 1-5
+    A1 = A0 + 1e-3 * 300 * G @ H
     w0, X0 = np.linalg.eig(A0)
-    X0 = X0 / np.linalg.norm(X0, axis=0)
+    return n, A0, A1, w0, X0 / np.linalg.norm(X0, axis=0)
+
+
+def test_a_root_followed_from_a_basis_shared_by_another_problem():
+    """pk.solve_modes at a new speed solves the full eigenproblem of a few modes only and follows the others from
+    the nearest one's basis (Bases.share): any basis gives valid discs. Two problems with roots 2 +- 40j, 5 +- 300j,
+    -7 (states scaled 1 to 1e-3), the second's matrix the first's plus a rank-2 change (another mode's
+    aerodynamics at the same speed): its roots followed from the first's basis are certified, equal the tracker's picks on the
+    second's own full eigenproblem to 1e-12, and the shared basis is the first's."""
+    n, A0, A1, w0, X0 = _two_problems()
     keep = [k for k in range(n) if w0[k].imag > 0]
     m = len(keep)
     bases = certified_roots.Bases.empty(1 + m, n)
@@ -261,15 +268,7 @@ def test_one_basis_followed_by_several_problems_from_their_columns():
     by Bases.share). The setup of the shared-basis test above: the roots followed from one slot with the columns
     given equal those followed from copies of it (Bases.share) bit for bit, are certified and are the tracker's
     picks to 1e-12; the columns come from tracking.follow_shared, which picks as follow_each does."""
-    rng = np.random.default_rng(4)
-    values = np.array([2 + 40j, 2 - 40j, 5 + 300j, 5 - 300j, -7.0])
-    n = len(values)
-    scale = np.logspace(0, -3, n)
-    A0 = _matrix(values, rng, scale)
-    G, H = np.diag(scale) @ rng.standard_normal((n, 2)), rng.standard_normal((2, n)) @ np.diag(1 / scale)
-    A1 = A0 + 1e-3 * 300 * G @ H
-    w0, X0 = np.linalg.eig(A0)
-    X0 = X0 / np.linalg.norm(X0, axis=0)
+    n, A0, A1, w0, X0 = _two_problems()
     w1, X1 = np.linalg.eig(A1)
     X1 = X1 / np.linalg.norm(X1, axis=0)
     keep = [k for k in range(n) if w0[k].imag > 0]
