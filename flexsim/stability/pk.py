@@ -157,6 +157,13 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
 
         A = _state_matrices(E, J) if bases is not None else None
         full = np.ones(active.size, bool)
+
+        def take(sel, f):  # the roots certified_roots.follow certified, of the modes at positions sel
+            got = sel[f.certified]
+            p[active[got]], v[:, active[got]] = f.p[f.certified], f.v[:, f.certified]
+            wmax[active[got]] = f.wmax[f.certified]
+            full[got] = False
+
         if A is not None and it == 1 and active.size >= SPEED_BASIS_MIN:
             # this speed's basis: the full eigenproblem of the highest-frequency mode's pencil (the nearest to the
             # others' at this speed: their pencils differ by the transfers' change with frequency, small at high
@@ -177,10 +184,7 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
         if A is not None and sp.size:
             f = certified_roots.follow(A[sp], bases, np.full(sp.size, m), p_ref[sp], v_ref[:, sp], W, osc[sp],
                                        j=col_speed[active[sp]])
-            got = sp[f.certified]
-            p[active[got]], v[:, active[got]] = f.p[f.certified], f.v[:, f.certified]
-            wmax[active[got]] = f.wmax[f.certified]
-            full[got] = False
+            take(sp, f)
             on_speed[active[sp[~f.certified]]] = False  # from their own bases from now on at this speed
         if A is not None and (full & bases.known[active]).any() and not (it == 1 and bases.stale):
             have = np.flatnonzero(full & bases.known[active])
@@ -188,10 +192,7 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
                                        v_ref[:, have], W, osc[have])
             if it == 1 and have.size >= SHARE_MIN and 2 * f.certified.sum() < have.size:
                 bases.stale = True  # an earlier speed's bases: the model changes too much between speeds
-            got = have[f.certified]
-            p[active[got]], v[:, active[got]] = f.p[f.certified], f.v[:, f.certified]
-            wmax[active[got]] = f.wmax[f.certified]
-            full[got] = False
+            take(have, f)
 
         rest = np.flatnonzero(full)
         shared = bases is not None and A is not None and rest.size >= SHARE_MIN

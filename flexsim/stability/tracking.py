@@ -136,7 +136,12 @@ def costs_each(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.ndarr
     num = np.abs(np.einsum("im,mik->mk", Wref.conj(), vectors)) ** 2
     na = np.real(np.einsum("im,im->m", ref_vectors.conj(), Wref))
     nb = np.real(np.einsum("mik,mik->mk", vectors.conj(), Wv))
-    den = na[:, None] * nb
+    return _mac_distance_cost(num, na[:, None] * nb, ref_values, values, distance_weight)
+
+
+def _mac_distance_cost(num, den, ref_values, values, distance_weight: float) -> np.ndarray:
+    """``cost``'s terms from the MAC's numerator and denominator: 1 - MAC (0 where den = 0) plus the weighted
+    relative distance of ref_values (m,) to values ((m, r) or (1, r)); (m, r)."""
     with np.errstate(invalid="ignore", divide="ignore"):
         mac_ = np.clip(np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0), 0.0, 1.0)
     c = 1.0 - mac_
@@ -187,13 +192,7 @@ def follow_shared(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.nd
     num = np.abs(ref_vectors.conj().T @ Wv) ** 2  # (m, r)
     na = np.real(np.einsum("im,im->m", ref_vectors.conj(), ref_vectors if W is None else _weighted(W, ref_vectors)))
     nb = np.real(np.einsum("ik,ik->k", vectors.conj(), Wv))
-    den = na[:, None] * nb[None, :]
-    with np.errstate(invalid="ignore", divide="ignore"):
-        mac_ = np.clip(np.where(den > 0, num / np.where(den > 0, den, 1.0), 0.0), 0.0, 1.0)
-    c = 1.0 - mac_
-    if distance_weight:
-        c = c + distance_weight * np.abs(ref_values[:, None] - values[None, :]) / (
-            np.abs(ref_values[:, None]) + np.abs(values[None, :]) + 1e-9)
+    c = _mac_distance_cost(num, na[:, None] * nb[None, :], ref_values, values[None, :], distance_weight)
     return np.argmin(c if candidates is None else np.where(candidates, c, np.inf), axis=1)
 
 
