@@ -39,14 +39,14 @@ def block_function(sym: ModelSymbols) -> ca.Function:
     An MX function: the jacobians JB = dB/d[v, z], JD = dd/d[v, z] are template_jacobian.Deferred, their
     nonzeros one MX vector (template_jacobian.Pool: each kind of unit's template one mapped call over its units,
     the other derivatives one SX function), and the four sparse products are MX products (numerical). Built so,
-    not as one SX function with the templates inlined and the products symbolic (before fast36: 4.1M
+    not as one SX function with the templates inlined and the products symbolic (as before: 4.1M
     instructions at 45 elements per wing), the 45-element setup takes about 1.2 s less and its
-    peak memory is 620 -> 430 MB (NOTES-setup36.md, NOTES-fast36.md); its evaluation is as fast. The numbers are the
+    peak memory is 620 -> 430 MB (`python benchmarks/exact_scaling.py 45`); its evaluation is as fast. The numbers are the
     inlined build's to rounding, not bit for bit: CasADi folds constants while it builds SX operations
     (SXElem::binary, casadi/core/sx_elem.cpp; template_jacobian's docstring), in the inlined templates and in the
     symbolic products (a constant entry of one factor folded into a c * x entry of the other), which a numerical
     evaluation makes as two roundings; per output max |difference| / max |entry| = 1.3e-16 at 45 elements
-    (NOTES-fast36.md)."""
+    (tests/test_template_jacobian.py asserts 1e-14)."""
     b = sym.blocks
     v = ca.vertcat(sym.xdot, sym.x, sym.u, sym.w)
     nv, vz = v.numel(), ca.vertcat(v, b.z)

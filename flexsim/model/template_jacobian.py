@@ -4,7 +4,7 @@ derivative built once (issue 23 item 1: the build's time at scale).
 CasADi's forward mode sweeps every instruction of a row's graph once per direction (colour) its inputs take; a
 strip's loads read about 50 inputs (node states, element coordinates and rates, body states, lag states, winds),
 so their jacobian costs about 1.2 us of CPU per jacobian instruction to build, while calling (inlining) an SX
-function costs about 0.35 us per instruction (measurements: NOTES-setup35.md, NOTES-tmpl35.md). The rows of one
+function costs about 0.35 us per instruction (README, "Geometrically exact beams"). The rows of one
 piece (a ``unit``: structure/cuts.py, the loads at one section) are one small SX function of the symbols they read;
 pieces of the same kind have the same algorithm up to their constants (stations, offsets, chords, coefficients). So
 per kind the algorithm is rebuilt once with its constants as inputs (a template), its forward-mode jacobian taken
@@ -17,7 +17,7 @@ rows one SX function. Not inlined: inlining (calling the template on SX) costs 0
 unit's copy and made the block function one SX function of 4.1M instructions at 45 elements per wing; mapped, each
 template is built once and evaluated per unit (3.5M instructions evaluated, block_jacobian.called_instructions),
 and the 45-element setup takes about 1.2 s less (of 10), its peak memory 620 -> 430 MB
-(NOTES-setup36.md, NOTES-fast36.md).
+(`python benchmarks/exact_scaling.py 45`; README, "Geometrically exact beams").
 
 Exactness: the template's algorithm is the piece's, instruction for instruction, so its forward derivatives are
 the operations CasADi's forward mode makes on the piece (a forward-mode derivative of an output is the same
