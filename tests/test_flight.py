@@ -4,6 +4,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+import scipy.linalg as sla
 
 from flexsim.equilibrium import FlightCondition, trim
 from flexsim.linear.symmetry import symmetric_blocks
@@ -178,6 +179,49 @@ def test_state_groups_partition_every_view(jones, view):
     if view == "CW:wing_right":
         assert g.elastic["wing_right"].size == 2 * jones.component_structure("wing_right").n
         assert all(v.size == 0 for c, v in g.elastic.items() if c != "wing_right")
+
+
+def test_where_the_pencil_decouples_its_blocks_give_the_state_matrixs_eigenvalues_without_forming_it(jones,
+                                                                                                       monkeypatch):
+    """eigen.py's rule: E and J decoupled in the mirror basis (symmetric flight), the blocks E_ss^-1 J_ss and
+    E_aa^-1 J_aa are solved and A = E^-1 J is never formed; their eigenvalues are A's (one eigenproblem of the whole
+    matrix, an independent route) to 1e-12 of the largest, and every mode is symmetric or antisymmetric."""
+    from flexsim.linear.model import LinearModel
+
+    lin = linearize(jones, trim(jones, LEVEL, "flexible"), "UA")
+    whole = np.sort_complex(sla.eigvals(lin.state_matrix()))
+
+    def unused(self):
+        raise AssertionError("the state matrix was formed")
+    monkeypatch.setattr(LinearModel, "state_matrix", unused)
+    e = eigen(lin)
+    assert np.abs(np.sort_complex(e.values) - whole).max() <= 1e-12 * np.abs(whole).max()
+    Vs, Va = symmetric_blocks(jones.description.mirror)
+    full = e.full_vectors()
+    s, a = np.linalg.norm(Vs.T @ full, axis=0), np.linalg.norm(Va.T @ full, axis=0)
+    assert np.all(np.minimum(s, a) <= 1e-12 * np.maximum(s, a))
+
+
+def test_where_the_pencil_does_not_decouple_the_whole_state_matrix_is_solved(jones, monkeypatch):
+    """J given a sym-anti coupling (1e-3 of its largest entry both ways, as a sideslipping trim's): the pencil's
+    blocks do not serve and A = E^-1 J does not decouple, so eigen.py forms A and solves one eigenproblem of it:
+    scipy's eigenvalues of A, bit for bit."""
+    from flexsim.linear.model import LinearModel
+
+    lin = linearize(jones, trim(jones, LEVEL, "flexible"), "UA")
+    T, ns = lin.mirror_blocks.basis, lin.mirror_blocks.sym.shape[1]
+    D = np.zeros_like(lin.J)
+    rng = np.random.default_rng(1)
+    D[ns:, :ns] = rng.standard_normal((lin.n - ns, ns))
+    D[:ns, ns:] = rng.standard_normal((ns, lin.n - ns))
+    coupled = replace(lin, J=lin.J + 1e-3 * np.abs(lin.J).max() * np.asarray(T @ (T @ D.T).T))
+    w = sla.eig(coupled.state_matrix())[0]
+    formed = []
+    state_matrix = LinearModel.state_matrix
+    monkeypatch.setattr(LinearModel, "state_matrix", lambda self: formed.append(1) or state_matrix(self))
+    e = eigen(coupled)
+    assert formed == [1]
+    assert np.array_equal(np.sort_complex(e.values), np.sort_complex(w))
 
 
 def test_a_state_matrix_coupled_by_its_solve_alone_is_solved_by_the_pencils_blocks(jones, monkeypatch):

@@ -1,16 +1,17 @@
 """Eigenvalues and eigenvectors of a linear model (the p method's state-space eigenproblem).
 
-With a mirror operator on the model's coordinates and a decoupled state matrix, the symmetric and
-antisymmetric blocks are solved apart, so that degenerate pairs (the two wings of a clamped aircraft) come out
-as clean symmetric and antisymmetric modes. Where the state matrix A = E^-1 J fails the test only by the rounding
-of its own solve (fine exact beams, whose E spans many decades: the flying wing with 45 elements per wing, 1.5-1.9e-9
-of A's largest entry where E and J decouple to 1e-17 of theirs), the blocks are taken from the pencil's blocks,
-A_s = E_ss^-1 J_ss and A_a = E_aa^-1 J_aa: the same state matrix without the solve's rounding across the blocks.
+With a mirror operator on the model's coordinates (a symmetric aircraft) the symmetric and antisymmetric blocks
+are solved apart, so that degenerate pairs (the two wings of a clamped aircraft) come out as clean symmetric and
+antisymmetric modes. Where the pencil's projections decouple (E_sa, E_as, J_sa, J_as below DECOUPLED of their
+matrices' largest entries: a symmetric aircraft in symmetric flight), the blocks are A_s = E_ss^-1 J_ss and
+A_a = E_aa^-1 J_aa, the diagonal blocks of A = E^-1 J in the mirror basis without the rounding of a solve across
+the blocks (fine exact beams' E spans many decades: at 45 elements per wing the whole solve couples A's blocks
+by 1.5-1.9e-9 of its largest entry where E and J decouple to 1e-17 of theirs). Otherwise the whole state matrix:
+its blocks apart where it decouples, one eigenproblem where it does not.
 """
 
 from __future__ import annotations
 
-import threading
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -54,52 +55,48 @@ DECOUPLED = 1e-9  # the sym-anti blocks of a matrix below this fraction of its l
 def eigen(lin: LinearModel, A: np.ndarray | None = None) -> Eigen:
     """Eigenpairs of the linear model's state matrix (or of ``A`` on its coordinates).
 
-    Independent steps run side by side (flexsim/threads.py, the same numbers bit for bit): the whole state
-    matrix's solve and projection (the decoupling test) beside the pencil's blocks (used where the test fails by
-    rounding; not solved once the test has passed) and the two blocks' eigenproblems (LAPACK's dgeev through numpy,
-    which releases the GIL: the same routine and workspace as scipy.linalg.eig, so the same numbers)."""
-    given = A is not None
+    Independent steps run side by side (flexsim/threads.py, the same numbers bit for bit): the projections of E
+    and J, then each block's solve, eigenproblem (LAPACK's dgeev through numpy, which releases the GIL: the same
+    routine and workspace as scipy.linalg.eig, so the same numbers) and embedding."""
     blocks = lin.mirror_blocks
+    what = f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"
     if blocks is None:
         A = lin.state_matrix() if A is None else A
         _check_finite(lin, A)
-        with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
+        with linear_algebra(what):
             w, v = sla.eig(A)
         return _sorted(w, v, lin)
     ns = blocks.sym.shape[1]
     T = blocks.basis
     n = T.shape[1]
     parallel = threads.worth(n**3)
-    if given:
-        _check_finite(lin, A)
-        At, pencil = _projected(T, A), None
-    else:
-        passed = threading.Event()  # the whole matrix's test passed: the pencil's blocks are not needed
-
-        def whole():
-            A = lin.state_matrix()
-            _check_finite(lin, A)
-            At = _projected(T, A)
-            if _decoupled(At, ns):
-                passed.set()
-            return A, At
-
-        (A, At), pencil = threads.concurrently(whole, lambda: _pencil_blocks(lin, T, ns, passed), parallel=parallel)
-    if not _decoupled(At, ns) and pencil is not None:  # (the module docstring): the pencil's blocks
-        if isinstance(pencil, BaseException):
-            raise pencil
-        At = pencil
+    if A is None:
+        Et, Jt = threads.concurrently(lambda: _projected(T, lin.E), lambda: _projected(T, lin.J), parallel=parallel)
+        if _decoupled(Et, ns) and _decoupled(Jt, ns):
+            with linear_algebra(f"the state matrix of {lin.view} at V = {lin.speed:.6g} m/s (E singular)"):
+                parts = threads.concurrently(*(lambda a=a, b=b: _pencil_block(lin, Et, Jt, T, a, b)
+                                               for a, b in ((0, ns), (ns, n))), parallel=parallel)
+            return _joined(parts, lin)
+        A = lin.state_matrix()
+    _check_finite(lin, A)
+    At = _projected(T, A)
     if _decoupled(At, ns):
-        with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
-            (ws, vs), (wa, va) = threads.concurrently(lambda: _embedded(At, T, 0, ns), lambda: _embedded(At, T, ns, n),
-                                                      parallel=parallel)
-        block = np.concatenate([np.zeros(ws.size, int), np.ones(wa.size, int)])
-        w = np.concatenate([ws, wa])
-        order = sorted_order(w, block)
-        return Eigen(w[order], np.concatenate([vs, va], axis=1)[:, order], lin)
-    with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
+        with linear_algebra(what):
+            parts = threads.concurrently(lambda: _embedded(At[:ns, :ns], T, 0, n),
+                                         lambda: _embedded(At[ns:, ns:], T, ns, n), parallel=parallel)
+        return _joined(parts, lin)
+    with linear_algebra(what):
         w, v = sla.eig(A)
     return _sorted(w, v, lin)
+
+
+def _joined(parts, lin: LinearModel) -> Eigen:
+    """The two blocks' eigenpairs ((values, vectors) symmetric, antisymmetric) as one Eigen in sorted_order."""
+    (ws, vs), (wa, va) = parts
+    block = np.concatenate([np.zeros(ws.size, int), np.ones(wa.size, int)])
+    w = np.concatenate([ws, wa])
+    order = sorted_order(w, block)
+    return Eigen(w[order], np.concatenate([vs, va], axis=1)[:, order], lin)
 
 
 def _check_finite(lin: LinearModel, A: np.ndarray) -> None:
@@ -107,27 +104,13 @@ def _check_finite(lin: LinearModel, A: np.ndarray) -> None:
         raise AnalysisError(f"state matrix of {lin.view} at V = {lin.speed:.6g} m/s is not finite")
 
 
-def _pencil_blocks(lin: LinearModel, T, ns: int, passed: threading.Event):
-    """The state matrix in the mirror basis from the pencil's blocks, E_ss^-1 J_ss and E_aa^-1 J_aa (zero across),
-    where E's and J's projections decouple; None where they do not or where the whole matrix's test ``passed``
-    first (checked before each solve); a solve's failure returned, not raised (it matters only where the blocks
-    are taken)."""
-    if passed.is_set():
-        return None
-    Et, Jt = _projected(T, lin.E), _projected(T, lin.J)
-    if passed.is_set() or not (_decoupled(Et, ns) and _decoupled(Jt, ns)):
-        return None
-    try:
-        with linear_algebra(f"the state matrix of {lin.view} at V = {lin.speed:.6g} m/s (E singular)"):
-            At = np.zeros_like(Et)
-            for a, b in ((0, ns), (ns, At.shape[0])):
-                if passed.is_set():
-                    return None
-                if b > a:
-                    At[a:b, a:b] = np.linalg.solve(Et[a:b, a:b], Jt[a:b, a:b])
-    except AnalysisError as e:
-        return e
-    return At
+def _pencil_block(lin: LinearModel, Et: np.ndarray, Jt: np.ndarray, T, a: int, b: int):
+    """The eigenpairs of the pencil's block a:b (mirror basis; Et, Jt the projections of E and J), from its state
+    matrix E_bb^-1 J_bb (numpy's LinAlgError where E_bb is singular), as _embedded gives them."""
+    Ab = np.linalg.solve(Et[a:b, a:b], Jt[a:b, a:b]) if b > a else np.zeros((0, 0))
+    _check_finite(lin, Ab)
+    with linear_algebra(f"the eigenvalues of {lin.view} at V = {lin.speed:.6g} m/s"):
+        return _embedded(Ab, T, a, Et.shape[0])
 
 
 def _eig(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -141,13 +124,14 @@ def _eig(A: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return w.astype(complex, copy=False), v.astype(complex, copy=False)
 
 
-def _embedded(At: np.ndarray, T, a: int, b: int) -> tuple[np.ndarray, np.ndarray]:
-    """The eigenpairs of the block a:b of At (mirror basis), the vectors on the linear model's coordinates with
-    unit 2-norm: the columns a:b of (T V / |T V|) with V the blocks' vectors side by side (zero elsewhere), computed
-    alone (each column of the sparse product and each column's norm is its own sum: the same numbers)."""
-    w, vb = _eig(At[a:b, a:b])
-    v = np.zeros((At.shape[0], b - a), complex)
-    v[a:b] = vb
+def _embedded(Ab: np.ndarray, T, a: int, n: int) -> tuple[np.ndarray, np.ndarray]:
+    """The eigenpairs of a block Ab of the state matrix in the mirror basis (its coordinates a:a+m of n), the vectors
+    on the linear model's coordinates with unit 2-norm: the columns of (T V / |T V|) with V the block's vectors
+    on its rows (zero elsewhere), computed alone (each column of the sparse product and each column's norm is
+    its own sum: the same numbers)."""
+    w, vb = _eig(Ab)
+    v = np.zeros((n, vb.shape[1]), complex)
+    v[a:a + vb.shape[0]] = vb
     v = np.asarray(T @ v)
     return w, v / np.linalg.norm(v, axis=0, keepdims=True)
 
