@@ -35,7 +35,7 @@ import scipy.linalg as sla
 from ..errors import AnalysisError
 from ..linear.frequency import FrequencyDomainModel
 from ..numerics import bracketed_root, linear_algebra
-from . import certified_roots, tracking
+from . import certified_roots, low_rank, tracking
 from .modes import Mode
 from .sweep import NEUTRAL_RTOL, ROUNDOFF
 
@@ -94,13 +94,16 @@ def _state_matrices(E: np.ndarray, J: np.ndarray) -> np.ndarray | None:
         return None
 
 
-def _eig_each(E: np.ndarray, J: np.ndarray, A: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+def _eig_each(E: np.ndarray | None, J: np.ndarray | None, A: np.ndarray | None = None, pairs=None
+              ) -> tuple[np.ndarray, np.ndarray]:
     """Eigenpairs of A_i = E_i^-1 J_i (given, or solved here) for a stack of pencils (unit-norm vectors); QZ one
-    by one if an E_i is singular."""
+    by one if an E_i is singular (E, J None: ``pairs()`` gives them where needed)."""
     try:
         with np.errstate(all="raise"):
             w, v = np.linalg.eig(np.linalg.solve(E, J) if A is None else A)
     except (np.linalg.LinAlgError, FloatingPointError):
+        if E is None:
+            E, J = pairs()
         with linear_algebra("the p-k eigenproblem (QZ)"):
             pairs = [sla.eig(Ji, Ei) for Ei, Ji in zip(E, J)]
         w, v = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
@@ -137,25 +140,50 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
     its, ok = np.full(m, max_iter), np.zeros(m, bool)
     om_prev, g_prev = np.zeros(m), np.zeros(m)
     active = np.arange(m)
+    st = low_rank.Structure.of(fd) if bases is not None else None  # A(omega) = A0 + F N(omega) (low_rank.py)
+    sb = None  # this speed's basis for the rank-s discs (low_rank.SpeedBasis)
     for it in range(1, max_iter + 1):
         om = omega[active]
         periodic = om * b_ref / V > K_ZERO
-        E, J = fd.pair_each(np.where(periodic, om, 0.0))  # the aperiodic ones at omega = 0 (C(0) = 1)
+        om_eff = np.where(periodic, om, 0.0)  # the aperiodic ones at omega = 0 (C(0) = 1)
+        wood = False
+        if st is not None:
+            Nm, good = st.N(om_eff)
+            wood = bool(good.all())  # else this iteration solves E_k^-1 J_k as without the rank-s form
+        if wood:
+            E = J = None
+            A = np.empty((active.size,) + fd.E.shape)
+            formed = np.zeros(active.size, bool)
+        else:
+            E, J = fd.pair_each(om_eff)
         p_ref, v_ref = p[active], v[:, active]
         osc = p_ref.imag > 0
 
+        def state(sel):  # the state matrices of the modes at positions sel (formed where not yet: rank-s form)
+            if wood:
+                need = sel[~formed[sel]]
+                if need.size:
+                    A[need] = st.A(Nm[need])
+                    formed[need] = True
+            return None if A is None else A[sel]
+
+        def pairs_of(sel):
+            return lambda: fd.pair_each(om_eff[sel])
+
         def solve_full(sel):  # the full eigenproblems of the modes at positions sel (the tracker's pick)
-            w, vv = _eig_each(E[sel], J[sel], None if A is None else A[sel])
+            w, vv = _eig_each(None if E is None else E[sel], None if J is None else J[sel], state(sel),
+                              pairs_of(sel))
             cand = (w.imag >= -1e-12) | ~osc[sel][:, None]
             j = tracking.follow_each(p_ref[sel], v_ref[:, sel], w, vv, W, cand)
             rows = np.arange(sel.size)
             p[active[sel]], v[:, active[sel]] = w[rows, j], vv[rows, :, j].T
             wmax[active[sel]] = np.abs(w).max(axis=1, initial=0.0)
             if bases is not None:
-                bases.set(active[sel], vv, j, None if A is None else A[sel])
+                bases.set(active[sel], vv, j, state(sel))
             return w, vv
 
-        A = _state_matrices(E, J) if bases is not None else None
+        if not wood:
+            A = _state_matrices(E, J) if bases is not None else None
         full = np.ones(active.size, bool)
 
         def take(sel, f):  # the roots certified_roots.follow certified, of the modes at positions sel
@@ -174,21 +202,28 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
             full[top] = False
             rest_ = np.flatnonzero(np.arange(active.size) != top)
             on_speed[:] = False
+            sb = None
             if bases.known[active[top]]:
                 bases.share(np.array([m]), active[[top]], np.zeros(1, int))  # (its j unused: col_speed)
                 cand = (w_top.imag >= -1e-12) | ~osc[rest_][:, None]
                 jo = tracking.follow_shared(p_ref[rest_], v_ref[:, rest_], w_top[0], vv_top[0], W, cand)
                 col_speed[active[rest_]] = bases.pos[m, jo] if bases.pos is not None else jo
                 on_speed[active[rest_]] = True
+                if wood:
+                    sb = low_rank.SpeedBasis.of(st, bases, m, A[top], Nm[top])
         sp = np.flatnonzero(full & on_speed[active])
+        if wood and sb is not None and sp.size:  # first through the rank-s term alone (low_rank.py)
+            f = low_rank.follow(st, sb, bases, Nm[sp], col_speed[active[sp]], p_ref[sp], v_ref[:, sp], W, osc[sp])
+            take(sp, f)
+            sp = sp[~f.certified]
         if A is not None and sp.size:
-            f = certified_roots.follow(A[sp], bases, np.full(sp.size, m), p_ref[sp], v_ref[:, sp], W, osc[sp],
+            f = certified_roots.follow(state(sp), bases, np.full(sp.size, m), p_ref[sp], v_ref[:, sp], W, osc[sp],
                                        j=col_speed[active[sp]])
             take(sp, f)
             on_speed[active[sp[~f.certified]]] = False  # from their own bases from now on at this speed
         if A is not None and (full & bases.known[active]).any() and not (it == 1 and bases.stale):
             have = np.flatnonzero(full & bases.known[active])
-            f = certified_roots.follow(A if have.size == A.shape[0] else A[have], bases, active[have], p_ref[have],
+            f = certified_roots.follow(state(have), bases, active[have], p_ref[have],
                                        v_ref[:, have], W, osc[have])
             if it == 1 and have.size >= SHARE_MIN and 2 * f.certified.sum() < have.size:
                 bases.stale = True  # an earlier speed's bases: the model changes too much between speeds
@@ -207,7 +242,7 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
             cand = (w[near].imag >= -1e-12) | ~osc[others][:, None]
             bases.share(active[others], active[reps[near]],
                         tracking.follow_each(p_ref[others], v_ref[:, others], w[near], vv[near], W, cand))
-            f = certified_roots.follow(A[others], bases, active[others], p_ref[others], v_ref[:, others], W,
+            f = certified_roots.follow(state(others), bases, active[others], p_ref[others], v_ref[:, others], W,
                                        osc[others])
             got = others[f.certified]
             p[active[got]], v[:, active[got]] = f.p[f.certified], f.v[:, f.certified]
