@@ -527,17 +527,19 @@ def _isolated(c: np.ndarray, R: np.ndarray, j: np.ndarray) -> np.ndarray:
 
 
 def follow(A: np.ndarray, bases: Bases, idx: np.ndarray, p_ref: np.ndarray, v_ref: np.ndarray, W=None,
-           oscillatory: np.ndarray | None = None, j: np.ndarray | None = None) -> Followed:
+           oscillatory: np.ndarray | None = None, j: np.ndarray | None = None, discs: tuple | None = None) -> Followed:
     """The root of each A (m, n, n) (real) that continues (p_ref (m,), v_ref (n, m)) by the tracker's cost, from
     the bases of problems idx (m,), where it can be certified (module docstring); where B's disc of the root
     meets another, the discs of B refined by one first-order similarity (``_refined``) may isolate it. The
     iteration runs only where a disc is isolated. ``oscillatory`` (m,): the reference is an oscillatory root, so
     only roots with Im >= -1e-12 are candidates (pk.py's rule). ``j`` (m,): the column of each basis to follow
-    from (default each problem's own, ``Bases.j``; several problems may follow from one basis, each its column)."""
+    from (default each problem's own, ``Bases.j``; several problems may follow from one basis, each its column).
+    ``discs``: ``_discs``'s (B, centres, radii, allowance, ||B||_inf, Br) for these A and bases where the caller
+    has them (low_rank.py: B from the speed basis's B plus a rank-s term, with its own rounding bounds)."""
     m, n, _ = A.shape
     osc = np.zeros(m, bool) if oscillatory is None else np.asarray(oscillatory, bool)
     j = bases.j[idx] if j is None else np.asarray(j, int)
-    B, c, R, slack, normB, Br = _discs(A, bases, idx)
+    B, c, R, slack, normB, Br = _discs(A, bases, idx) if discs is None else discs
     iso = _isolated(c, R, j)
     again = np.flatnonzero(~iso)
     if again.size:  # the followed root's row and column refined first (O(n^2)), the whole similarity where not enough

@@ -147,6 +147,10 @@ class SpeedBasis:
     a0: float
     C: np.ndarray
     S: np.ndarray
+    Brt: np.ndarray
+    Pr: np.ndarray
+    aPr: np.ndarray
+    w: np.ndarray
 
     @classmethod
     def of(cls, st: Structure, bases: certified_roots.Bases, slot: int, A_t: np.ndarray, N_t: np.ndarray
@@ -157,7 +161,7 @@ class SpeedBasis:
             return None
         n = A_t.shape[0]
         s = st.F.shape[1]
-        B, c, R, slack, norm, _ = certified_roots._discs(A_t[None], bases, np.array([slot]))
+        B, c, R, slack, norm, Brs = certified_roots._discs(A_t[None], bases, np.array([slot]))
         p = int(bases.npair[slot])
         aYr, aXw = bases.aYr[slot], bases.aXw[slot]
         # forming A_t = A0 + F N_t: |fl(A_t) - A_t| <= gamma_(s+1) (|A0| + |F| |N_t|), carried by |Y| .. |X| 1
@@ -167,13 +171,16 @@ class SpeedBasis:
         P = certified_roots._rows(Pr, p)
         eP = _pair_entries(aYr @ np.abs(st.F), p) * (4 * (n + 2) * U)
         D = bases.D[slot]
+        w = np.ones(n)
+        w[:2 * p] = 2.0  # |U| 1 per column of the real form
         A0b = st.A0 / D[:, None] * D[None, :]
         Fb = st.F / D[:, None]
         aB = np.abs(B[0])
         aB[np.arange(n), np.arange(n)] = 0.0
         off = aB.sum(axis=1)  # B_t's off-diagonal row sums
         return cls(slot, B[0], c[0], off, slack[0] + form, float(norm[0]), float(bases.g[slot]), N_t,
-                   P, np.abs(P), eP, aXw, bases.X[slot], D, float((A0b * A0b).sum()), Fb.T @ A0b, Fb.T @ Fb)
+                   P, np.abs(P), eP, aXw, bases.X[slot], D, float((A0b * A0b).sum()), Fb.T @ A0b, Fb.T @ Fb,
+                   Brs[0], Pr, _pair_entries(np.abs(Pr), p), w)
 
 
 def _pair_rows(v: np.ndarray, p: int) -> np.ndarray:
@@ -208,11 +215,48 @@ def follow(st: Structure, sb: SpeedBasis, bases: certified_roots.Bases, N: np.nd
     of the speed basis, where certified (module docstring); the rest is left to the caller (certified False)."""
     m, s, n = N.shape
     osc = np.zeros(m, bool) if osc is None else np.asarray(osc, bool)
+    p = int(bases.npair[sb.slot])
+    c, R, Q, Qr, dN, gq = discs(sb, bases, N, j)
+    iso = certified_roots._isolated(c, R, j)
+    ok = np.zeros(m, bool)
+    lam, x = np.zeros(m, complex), np.zeros((m, n), complex)
+    wmax = np.abs(c).max(axis=1)
+    again = np.flatnonzero(~iso)
+    if again.size:  # the whole B = U^-1 (Br_t + Pr Qr) U formed (O(s n^2)), and certified_roots' refinements
+        f = certified_roots.follow(st.A(N[again]), bases, np.full(again.size, sb.slot), p_ref[again],
+                                   v_ref[:, again], W, osc[again], j[again],
+                                   discs=_formed(sb, p, Qr[again], dN[again], err_scale=gq))
+        ok[again], lam[again], x[again], wmax[again] = f.certified, f.p, f.v.T, f.wmax
+    go = np.flatnonzero(iso)
+    if go.size:
+        lg, yg = _rqi(sb, Q[go], c[go, j[go]], j[go])
+        xg = yg @ sb.X.T
+        xg = xg / np.linalg.norm(xg, axis=1, keepdims=True)
+        conv = np.isfinite(lg) & _backward_stable(st, sb, N[go], lg, xg)
+        fix = np.flatnonzero(np.isfinite(lg) & ~conv)
+        if fix.size:  # not yet backward stable on A itself: certified_roots' iteration on A from there
+            lf, xf, cf = certified_roots._rayleigh(st.A(N[go[fix]]), xg[fix], lg[fix], np.tile(sb.D, (fix.size, 1)))
+            lg[fix], xg[fix], conv[fix] = lf, xf, cf
+        unit = np.zeros(n)
+        unit[0] = 1.0
+        lg, xg = np.where(conv, lg, 0.0), np.where(conv[:, None], xg, unit)  # (not converged: not certified)
+        okg, lam[go], x[go] = certified_roots._certify(c[go], R[go], j[go], lg, xg, p_ref[go], v_ref[:, go], W,
+                                                         osc[go])
+        ok[go] = okg & conv
+    return certified_roots.Followed(ok, lam, x.T, wmax)
+
+
+def discs(sb: SpeedBasis, bases: certified_roots.Bases, N: np.ndarray, j: np.ndarray) -> tuple:
+    """Gershgorin discs of Y A X for each A = A0 + F N_i (N (m, s, n)) in the speed basis (module docstring),
+    the rows j (m,) and those whose bounded discs meet row j's summed exactly: (centres (m, n), radii (m, n), Q
+    (m, s, n), its real form Qr, N - N_t, the rounding factor of Q)."""
+    m, s, n = N.shape
     rows = np.arange(m)
     p = int(bases.npair[sb.slot])
     dN = N - sb.Nt[None]
     Xr = bases.Xr[sb.slot]
-    Q = _q_complex(dN @ Xr, p)  # (m, s, n)
+    Qr = dN @ Xr
+    Q = _q_complex(Qr, p)  # (m, s, n)
     aQ1 = np.abs(Q).sum(axis=2)  # |Q| 1 (m, s)
     na = np.abs(dN) @ sb.aXw  # |N - N_t| |Xr| |U| 1 (m, s)
     PQ_diag = np.einsum("kt,mtk->mk", sb.P, Q)
@@ -240,26 +284,31 @@ def follow(st: Structure, sb: SpeedBasis, bases: certified_roots.Bases, N: np.nd
     ii, kk = np.nonzero(meet)
     if ii.size:
         R[ii, kk] = exact(ii, kk) + base[ii, kk]
-    iso = certified_roots._isolated(c, R, j)
-    ok = np.zeros(m, bool)
-    lam, x = np.zeros(m, complex), np.zeros((m, n), complex)
-    go = np.flatnonzero(iso)
-    if go.size:
-        lg, yg = _rqi(sb, Q[go], c[go, j[go]], j[go])
-        xg = yg @ sb.X.T
-        xg = xg / np.linalg.norm(xg, axis=1, keepdims=True)
-        conv = np.isfinite(lg) & _backward_stable(st, sb, N[go], lg, xg)
-        fix = np.flatnonzero(np.isfinite(lg) & ~conv)
-        if fix.size:  # not yet backward stable on A itself: certified_roots' iteration on A from there
-            lf, xf, cf = certified_roots._rayleigh(st.A(N[go[fix]]), xg[fix], lg[fix], np.tile(sb.D, (fix.size, 1)))
-            lg[fix], xg[fix], conv[fix] = lf, xf, cf
-        unit = np.zeros(n)
-        unit[0] = 1.0
-        lg, xg = np.where(conv, lg, 0.0), np.where(conv[:, None], xg, unit)  # (not converged: not certified)
-        okg, lam[go], x[go] = certified_roots._certify(c[go], R[go], j[go], lg, xg, p_ref[go], v_ref[:, go], W,
-                                                         osc[go])
-        ok[go] = okg & conv
-    return certified_roots.Followed(ok, lam, x.T, np.abs(c).max(axis=1))
+    return c, R, Q, Qr, dN, gq
+
+
+def _formed(sb: "SpeedBasis", p: int, Qr: np.ndarray, dN: np.ndarray, err_scale: float) -> tuple:
+    """certified_roots._discs's outcome for B = U^-1 Br U, Br = Br_t + Pr Qr (Qr = fl((N - N_t) Xr), (k, s, n)):
+    (B, centres, radii, allowance, ||B||_inf bound, Br). The allowance: B_t's (and forming A_t's), the rounding of
+    Pr, of N - N_t and Qr, of the product and the sum (gamma_s |Pr| |Qr| and u |Br|, carried by |U^-1| .. |U|), of
+    U^-1 .. U (u per part: 4 u of a pair's rows of |Br|), and the inverse's g ||B|| / (1 - g)."""
+    k, s, n = Qr.shape
+    Br = sb.Brt[None] + sb.Pr[None] @ Qr
+    B = np.empty(Br.shape, complex)
+    certified_roots._similar(Br, p, B)
+    w = sb.w
+    aQw = np.abs(Qr) @ w  # |Qr| |U| 1 (k, s)
+    na = np.abs(dN) @ sb.aXw
+    err = aQw @ sb.eP.T + err_scale * (na @ sb.aPr.T) + 4 * (s + 2) * U * (aQw @ sb.aPr.T)
+    rB = np.abs(Br) @ w
+    rB[:, :p] = rB[:, p:2 * p] = 0.5 * (rB[:, :p] + rB[:, p:2 * p])
+    aB = np.abs(B)
+    c = np.diagonal(B, axis1=1, axis2=2).copy()
+    rows = aB.sum(axis=2)
+    big = 1 + 8 * (n + s + 4) * U
+    norm = rows.max(axis=1) * big
+    slack = (err + 8 * U * rB + sb.slack_t[None] + (sb.g / (1 - sb.g) * norm)[:, None]) * big
+    return B, c, rows - np.abs(c) + slack + 2 * (n + 2) * U * rows, slack, norm, Br  # (the difference's rounding)
 
 
 def _rqi(sb: SpeedBasis, Q: np.ndarray, sigma: np.ndarray, j: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -284,32 +333,36 @@ def _rqi(sb: SpeedBasis, Q: np.ndarray, sigma: np.ndarray, j: np.ndarray) -> tup
         for _ in range(STEPS):
             if not act.size:
                 break
-            Qa, ja, ya, ra = Q[act], j[act], y[act], np.arange(act.size)
+            k = act.size
+            Qa, ja, ya, ra = Q[act], j[act], y[act], np.arange(k)
             e = d[None] - shift[act][:, None]
             delta_j = e[ra, ja].copy()
             rho = np.abs(e).max(axis=1)
             e[ra, ja] = rho
             kap = delta_j - rho
-            Qe = Qa / e[:, None, :]
-            K = np.empty((act.size, s + 1, s + 1), complex)
-            K[:, :s, :s] = eye[:s, :s] + Qe @ P
+            einv = 1.0 / e
+            Qe = Qa * einv[:, None, :]
+            K = np.empty((k, s + 1, s + 1), complex)
+            K[:, :s, :s] = (Qe.reshape(k * s, n) @ P).reshape(k, s, s)
+            K[:, :s, :s] += eye[:s, :s]
             K[:, :s, s] = Qe[ra, :, ja]
             K[:, s, :s] = (kap / rho)[:, None] * P[ja]
             K[:, s, s] = 1 + kap / rho
-            w = ya / e
-            rhs = np.empty((act.size, s + 1), complex)
-            rhs[:, :s] = np.einsum("msn,mn->ms", Qa, w)
-            rhs[:, s] = kap * w[ra, ja]
+            w = ya * einv
+            rhs = np.empty((k, s + 1, 1), complex)
+            rhs[:, :s] = Qa @ w[:, :, None]
+            rhs[:, s, 0] = kap * w[ra, ja]
             try:
-                z = np.linalg.solve(K, rhs[:, :, None])[:, :, 0]
+                z = np.linalg.solve(K, rhs)[:, :, 0]
             except np.linalg.LinAlgError:
                 break
-            yn = w - (z[:, :s] @ P.T) / e
-            yn[ra, ja] -= z[:, s] / e[ra, ja]
-            yn = yn / np.linalg.norm(yn, axis=1, keepdims=True)
-            My = d[None] * yn + np.einsum("ns,ms->mn", P, np.einsum("msn,mn->ms", Qa, yn))
-            q = np.einsum("mn,mn->m", yn.conj(), My)
-            res = np.linalg.norm(My - q[:, None] * yn, axis=1)
+            yn = w - (z[:, :s] @ P.T) * einv
+            yn[ra, ja] -= z[:, s] * einv[ra, ja]
+            yn *= (1.0 / np.sqrt((yn.real ** 2 + yn.imag ** 2).sum(axis=1)))[:, None]
+            My = d[None] * yn + (Qa @ yn[:, :, None])[:, :, 0] @ P.T
+            q = (yn.conj() * My).sum(axis=1)
+            r = My - q[:, None] * yn
+            res = np.sqrt((r.real ** 2 + r.imag ** 2).sum(axis=1))
             fin = np.isfinite(q) & np.isfinite(res)
             y[act[fin]] = yn[fin]
             lam[act[fin]] = q[fin]

@@ -211,11 +211,14 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
                 on_speed[active[rest_]] = True
                 if wood:
                     sb = low_rank.SpeedBasis.of(st, bases, m, A[top], Nm[top])
+                    if sb is not None:  # the top mode too, at its later iterations (its own column)
+                        col_speed[active[top]], on_speed[active[top]] = bases.j[active[top]], True
         sp = np.flatnonzero(full & on_speed[active])
         if wood and sb is not None and sp.size:  # first through the rank-s term alone (low_rank.py)
             f = low_rank.follow(st, sb, bases, Nm[sp], col_speed[active[sp]], p_ref[sp], v_ref[:, sp], W, osc[sp])
             take(sp, f)
-            sp = sp[~f.certified]
+            on_speed[active[sp[~f.certified]]] = False  # (its discs and refinements were this basis's already)
+            sp = sp[:0]
         if A is not None and sp.size:
             f = certified_roots.follow(state(sp), bases, np.full(sp.size, m), p_ref[sp], v_ref[:, sp], W, osc[sp],
                                        j=col_speed[active[sp]])
