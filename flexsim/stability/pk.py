@@ -215,9 +215,17 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
                         col_speed[active[top]], on_speed[active[top]] = bases.j[active[top]], True
         sp = np.flatnonzero(full & on_speed[active])
         if wood and sb is not None and sp.size:  # first through the rank-s term alone (low_rank.py)
+            if it == 1:  # the modes the speed basis did not certify at the last speed: from their own bases first
+                if bases.own_first is None:
+                    bases.own_first = np.zeros(m, bool)
+                skip = bases.own_first[active[sp]] & bases.known[active[sp]]
+                on_speed[active[sp[skip]]] = False
+                sp = sp[~skip]
             f = low_rank.follow(st, sb, bases, Nm[sp], col_speed[active[sp]], p_ref[sp], v_ref[:, sp], W, osc[sp])
             take(sp, f)
             on_speed[active[sp[~f.certified]]] = False  # (its discs and refinements were this basis's already)
+            if it == 1:
+                bases.own_first[active[sp]] = ~f.certified
             sp = sp[:0]
         if A is not None and sp.size:
             f = certified_roots.follow(state(sp), bases, np.full(sp.size, m), p_ref[sp], v_ref[:, sp], W, osc[sp],
