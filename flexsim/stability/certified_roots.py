@@ -88,8 +88,8 @@ class Bases:
     Yr: np.ndarray | None = None
     aYr: np.ndarray | None = None
     aXw: np.ndarray | None = None
-    own_first: np.ndarray | None = None  # (m,) the speed basis did not certify the problem at the last speed: its
-    # own basis first (pk.solve_modes)
+    own_first: np.ndarray | None = None  # (m,) int: the speeds at which the problem goes to its own basis first
+    # (the speed basis did not certify it: pk.solve_modes)
 
     @classmethod
     def empty(cls, m: int, n: int) -> "Bases | None":

@@ -48,6 +48,7 @@ SHARE_MIN = 4  # from this many full eigenproblems at one iteration on, only rep
 SHARE_GROUP = 4  # one representative per this many of them
 SPEED_BASIS_MIN = 4  # from this many modes on, each speed's first iteration solves one full eigenproblem whose
 # basis the others follow from first (solve_modes)
+OWN_SPEEDS = 4  # a mode the speed basis did not certify goes to its own basis first at this many next speeds
 
 
 @dataclass
@@ -94,16 +95,16 @@ def _state_matrices(E: np.ndarray, J: np.ndarray) -> np.ndarray | None:
         return None
 
 
-def _eig_each(E: np.ndarray | None, J: np.ndarray | None, A: np.ndarray | None = None, pairs=None
+def _eig_each(E: np.ndarray | None, J: np.ndarray | None, A: np.ndarray | None = None, pencils=None
               ) -> tuple[np.ndarray, np.ndarray]:
     """Eigenpairs of A_i = E_i^-1 J_i (given, or solved here) for a stack of pencils (unit-norm vectors); QZ one
-    by one if an E_i is singular (E, J None: ``pairs()`` gives them where needed)."""
+    by one if an E_i is singular (E, J None: ``pencils()`` gives them where needed)."""
     try:
         with np.errstate(all="raise"):
             w, v = np.linalg.eig(np.linalg.solve(E, J) if A is None else A)
     except (np.linalg.LinAlgError, FloatingPointError):
         if E is None:
-            E, J = pairs()
+            E, J = pencils()
         with linear_algebra("the p-k eigenproblem (QZ)"):
             pairs = [sla.eig(Ji, Ei) for Ei, Ji in zip(E, J)]
         w, v = np.array([p[0] for p in pairs]), np.array([p[1] for p in pairs])
@@ -215,17 +216,18 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
                         col_speed[active[top]], on_speed[active[top]] = bases.j[active[top]], True
         sp = np.flatnonzero(full & on_speed[active])
         if wood and sb is not None and sp.size:  # first through the rank-s term alone (low_rank.py)
-            if it == 1:  # the modes the speed basis did not certify at the last speed: from their own bases first
+            if it == 1:  # a mode the speed basis did not certify: from its own basis first for OWN_SPEEDS speeds
                 if bases.own_first is None:
-                    bases.own_first = np.zeros(m, bool)
-                skip = bases.own_first[active[sp]] & bases.known[active[sp]]
+                    bases.own_first = np.zeros(m, int)
+                skip = (bases.own_first[active[sp]] > 0) & bases.known[active[sp]]
+                bases.own_first[active[sp[skip]]] -= 1
                 on_speed[active[sp[skip]]] = False
                 sp = sp[~skip]
             f = low_rank.follow(st, sb, bases, Nm[sp], col_speed[active[sp]], p_ref[sp], v_ref[:, sp], W, osc[sp])
             take(sp, f)
             on_speed[active[sp[~f.certified]]] = False  # (its discs and refinements were this basis's already)
             if it == 1:
-                bases.own_first[active[sp]] = ~f.certified
+                bases.own_first[active[sp]] = np.where(f.certified, 0, OWN_SPEEDS)
             sp = sp[:0]
         if A is not None and sp.size:
             f = certified_roots.follow(state(sp), bases, np.full(sp.size, m), p_ref[sp], v_ref[:, sp], W, osc[sp],
