@@ -22,6 +22,15 @@ instead of 1523 from the modes' own bases of earlier speeds), and from their own
 the same roots to LAPACK's own rounding of them (ill-conditioned roots of an exact beam move by 1e-10 when its
 matrix is perturbed by one rounding; eig's own spread), so the iteration ends where it did unless a step lies
 within that rounding of the tolerance K_TOL, and then within K_TOL of it.
+
+With strips (low_rank.py; from CERTIFY_STATES states on) a mode's state matrix at omega is A0 + F N(omega), rank s
+(the strips) over one matrix of the speed (Woodbury: one solve of E per speed instead of one per pencil), and the
+modes follow from the speed basis through the rank-s term alone: discs in O(s n), the root by Rayleigh quotient
+iteration in the basis, checked on A; where not certified there, from the same basis by certified_roots with B
+formed from that term, then as above. A mode the speed basis did not certify goes to its own basis first at the
+next OWN_SPEEDS speeds. On Goland's exact wing: 3939 of its 4306 pencils certified through the rank-s term, the
+roots within 5.4e-8 of their modulus of those of E_k^-1 J_k solved (95.9 % within 1e-9; another BLAS kernel moves
+main's by 1.3e-7), the flutter speed by 9e-12.
 """
 
 from __future__ import annotations
