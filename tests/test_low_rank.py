@@ -126,3 +126,20 @@ def test_pk_roots_with_and_without_the_rank_s_form(monkeypatch):
     assert with_form.converged.all() and without.converged.all()
     assert np.all(np.abs(with_form.p - without.p) <= 1e-9 * np.abs(without.p))
     assert np.array_equal(with_form.iterations, without.iterations)
+
+
+def test_an_ill_conditioned_K_takes_the_solved_state_matrices_as_without_the_form(monkeypatch):
+    """Where a mode's K = I - H F Di is worse conditioned than K_COND, that iteration solves E_k^-1 J_k as the p-k
+    without the rank-s form does: with K_COND = 0 (every K refused) the roots are those of the form's absence bit for
+    bit."""
+    fd = _model()
+    A_qs = np.linalg.solve(fd.E, fd.J0 + fd.Z_each(np.zeros(1), quasi_steady=True)[0].real)
+    w, vv = np.linalg.eig(A_qs)
+    up = np.flatnonzero(w.imag > 0)
+    p0, v0 = w[up], vv[:, up] / np.linalg.norm(vv[:, up], axis=0)
+    monkeypatch.setattr(low_rank, "K_COND", 0.0)
+    refused = pk.solve_modes(fd, 60.0, 0.45, p0, v0)
+    monkeypatch.setattr(low_rank.Structure, "of", classmethod(lambda cls, fd: None))
+    without = pk.solve_modes(fd, 60.0, 0.45, p0, v0)
+    assert np.array_equal(refused.p, without.p) and np.array_equal(refused.v, without.v)
+    assert np.array_equal(refused.iterations, without.iterations)
