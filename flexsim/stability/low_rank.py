@@ -231,7 +231,8 @@ def follow(st: Structure, sb: SpeedBasis, bases: certified_roots.Bases, N: np.nd
     if go.size:
         lg, yg = _rqi(sb, Q[go], c[go, j[go]], j[go])
         xg = yg @ sb.X.T
-        xg = xg / np.linalg.norm(xg, axis=1, keepdims=True)
+        with np.errstate(invalid="ignore", divide="ignore"):  # (a vector not converged is zero: not certified)
+            xg = xg / np.linalg.norm(xg, axis=1, keepdims=True)
         conv = np.isfinite(lg) & _backward_stable(st, sb, N[go], lg, xg)
         fix = np.flatnonzero(np.isfinite(lg) & ~conv)
         if fix.size:  # not yet backward stable on A itself: certified_roots' iteration on A from there
