@@ -126,7 +126,23 @@ def main(argv: list[str] | None = None, context=None) -> int:
         late = interrupts.uninstall(default=argv is None) if main_thread else None
     if late is not None and code not in (130, 143):  # received and not yet acted on
         code = _interrupted(interrupts.CtrlC() if late == signal.SIGINT else Terminated(), args)
+    if argv is None:  # the command line: the process ends with this status
+        _left_to_exit()
     return code
+
+
+def _left_to_exit() -> None:
+    """The process's objects left to the operating system when it exits: ``gc.freeze()`` moves every object the
+    cycle collector tracks into its permanent generation, which the interpreter's collections at exit skip, so
+    they are not taken apart one by one (a run's models and functions are in reference cycles, held by the run
+    context that holds them: the 20-element exact Goland wing's p-k process spent 0.2-0.3 s of CPU freeing them
+    at exit; benchmarks/goland_exact.py). The exit itself is the interpreter's as before: threads joined, atexit
+    handlers run, standard output and errors flushed; only the freeing of memory the process gives back anyway
+    is skipped (and the finalizers of objects still in cycles at exit, which Python does not promise to run).
+    Only where ``main`` is the command line (argv None: ``sys.exit(main())``), never for a caller in Python."""
+    import gc
+
+    gc.freeze()
 
 
 def _command(args) -> int:
