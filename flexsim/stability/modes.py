@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..linear.model import LinearModel
+from ..numerics import optimal_assignment
 from .eigen import Eigen
 
 LON = ("x_N", "z_D", "theta", "u", "w", "q")
@@ -263,11 +264,9 @@ def _identify(kinds: list[tuple]) -> list[Mode]:
     # zero eigenvalues: each a distinct position/heading name by assignment on the state shares
     zeros = [i for i, k in enumerate(kinds) if k[0] == "zero"]
     if zeros:
-        from scipy.optimize import linear_sum_assignment  # here: only free aircraft have zero roots (tracking.py)
-
         cand = list(ZERO_NAMES)
         cost = np.array([[-kinds[i][2].get(c, 0.0) for c in cand] for i in zeros])
-        rows, cols = linear_sum_assignment(cost)
+        rows, cols = optimal_assignment(cost)
         for r, c in zip(rows, cols):
             out[zeros[r]] = Mode("zero", ZERO_NAMES[cand[c]], ZERO_SYMMETRY[cand[c]], flight_mode=ZERO_NAMES[cand[c]])
         for r in set(range(len(zeros))) - set(rows.tolist()):
