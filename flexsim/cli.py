@@ -139,7 +139,8 @@ def _left_to_exit() -> None:
     at exit; benchmarks/goland_exact.py). The exit itself is the interpreter's as before: threads joined, atexit
     handlers run, standard output and errors flushed; only the freeing of memory the process gives back anyway
     is skipped (and the finalizers of objects still in cycles at exit, which Python does not promise to run).
-    Only where ``main`` is the command line (argv None: ``sys.exit(main())``), never for a caller in Python."""
+    Only where ``main`` is the command line (argv None: ``sys.exit(main())``, the console script and ``python -m
+    flexsim.cli``); a caller in Python passes its argv (the tests, flexsim.api) and keeps its collector as it was."""
     import gc
 
     gc.freeze()
