@@ -39,9 +39,14 @@ def bracketed_root(f, a: float, b: float, xtol: float = 2e-12, rtol: float = 4 *
     fb = f(b)
     if fa * fb > 0:  # brentq's own test (its message)
         raise NoRoot("f(a) and f(b) must have different signs")
+    g = _cached(f, {a: fa, b: fb})
     try:
-        return _optimize_part("_zeros")._brentq(_not_nan(_cached(f, {a: fa, b: fb})), a, b, xtol, rtol,
-                                                 int(maxiter), (), False, True)
+        brent = _private("_zeros", "_brentq")
+        if brent is None:  # a scipy whose private parts differ: its public function (the package imported)
+            from scipy.optimize import brentq
+
+            return brentq(g, a, b, xtol=xtol, rtol=rtol, maxiter=maxiter)
+        return brent(_not_nan(g), a, b, xtol, rtol, int(maxiter), (), False, True)
     except RuntimeError as e:
         raise NotConverged(f"Brent's method: {e}") from e
 
@@ -49,7 +54,19 @@ def bracketed_root(f, a: float, b: float, xtol: float = 2e-12, rtol: float = 4 *
 def optimal_assignment(cost: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(rows, cols) of the assignment of least total ``cost``: scipy.optimize.linear_sum_assignment itself (its
     compiled module, through ``_optimize_part``)."""
-    return _optimize_part("_lsap").linear_sum_assignment(cost)
+    assign = _private("_lsap", "linear_sum_assignment")
+    if assign is None:
+        from scipy.optimize import linear_sum_assignment as assign
+    return assign(cost)
+
+
+def _private(module: str, name: str):
+    """``name`` of scipy.optimize's compiled ``module`` (``_optimize_part``), or None where this scipy has no such
+    module or name (its public functions serve then, at the package's import cost)."""
+    try:
+        return getattr(_optimize_part(module), name, None)
+    except ImportError:
+        return None
 
 
 def _optimize_part(name: str):

@@ -168,3 +168,22 @@ def test_brent_and_the_assignment_are_scipys_own_bit_for_bit_without_scipy_optim
 
     out = subprocess.run([sys.executable, "-c", _WITHOUT_THE_PACKAGE], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["True", "True", "True", "10"], out.stdout + out.stderr
+
+
+def test_a_scipy_without_those_compiled_parts_takes_its_public_functions(monkeypatch):
+    """Where this scipy has no such private module or name (numerics._private None), bracketed_root and
+    optimal_assignment are scipy.optimize.brentq and linear_sum_assignment themselves: the same roots and
+    assignments, a no-convergence still NotConverged."""
+    from scipy.optimize import brentq, linear_sum_assignment
+
+    import flexsim.numerics as numerics
+
+    def missing(name):
+        raise ImportError(f"no {name}")
+    monkeypatch.setattr(numerics, "_optimize_part", missing)
+    f = lambda x: np.cos(2.0 * x) - x ** 3  # noqa: E731
+    assert numerics.bracketed_root(f, 0.0, 2.0, xtol=1e-9) == brentq(f, 0.0, 2.0, xtol=1e-9)
+    with pytest.raises(NotConverged):
+        numerics.bracketed_root(lambda x: np.cos(x) - x, 0.0, 1.0, xtol=1e-15, rtol=1e-15, maxiter=3)
+    c = np.random.default_rng(3).random((7, 7))
+    assert [a.tolist() for a in numerics.optimal_assignment(c)] == [a.tolist() for a in linear_sum_assignment(c)]

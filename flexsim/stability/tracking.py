@@ -14,9 +14,9 @@ from __future__ import annotations
 import numpy as np
 from scipy import sparse
 
-# scipy.optimize (linear_sum_assignment) is imported where an assignment is made: it costs about 0.2 s of CPU to
-# import (its package loads linprog, scipy.fft and scipy.special), which a run without a sweep or a pairing (trim,
-# time, static and linearize steps, `flexsim check`) does not need.
+# linear_sum_assignment is scipy.optimize's compiled module alone (numerics.optimal_assignment), taken where an
+# assignment is made: the package's import costs about 0.2 s of CPU (it loads linprog, scipy.fft and scipy.special),
+# which no step needs for an assignment.
 
 DISTANCE_WEIGHT = 2.0
 
@@ -57,7 +57,7 @@ def assign(prev_values, prev_vectors, values, vectors, W=None, distance_weight: 
            W_prev=None, W_cur=None) -> np.ndarray:
     """perm such that root perm[i] of (values, vectors) continues root i of the previous set (W_prev, W_cur: the
     weighted vectors W @ vectors where they are known)."""
-    from scipy.optimize import linear_sum_assignment
+    from ..numerics import optimal_assignment as linear_sum_assignment
 
     c = cost(prev_values, prev_vectors, values, vectors, W, distance_weight, W_prev, W_cur)
     _, cols = linear_sum_assignment(c)
@@ -198,7 +198,7 @@ def follow_shared(ref_values: np.ndarray, ref_vectors: np.ndarray, values: np.nd
 
 def pair(a_vectors, b_vectors, W=None) -> tuple[dict[int, int], np.ndarray]:
     """Optimal one-to-one pairing of the columns of a with those of b by MAC alone: ({i: j}, MAC matrix)."""
-    from scipy.optimize import linear_sum_assignment
+    from ..numerics import optimal_assignment as linear_sum_assignment
 
     m = mac(a_vectors, b_vectors, W)
     rows, cols = linear_sum_assignment(1.0 - m)
