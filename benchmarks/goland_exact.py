@@ -3,9 +3,14 @@ scenarios/goland_wing.toml (its third step) on aircraft/goland_wing.toml with ``
 ``n_elements = 20``, as a whole `flexsim run --no-figures` process from an empty store ($FLEXSIM_CACHE a new empty
 folder for each run: every CasADi function built), several times. Prints each run's CPU (user + sys of the process,
 from its own rusage) and peak RSS, then the medians; the goal is under 3 s of CPU.
-Last line: one JSON object (cpu_s, peak_rss_mb, wall_s, analysis_s, pk_s, vg_s, runs, load).
+Last line: one JSON object (cpu_s, peak_rss_mb, wall_s, analysis_s, pk_s, vg_s, runs, load, bytecode).
 
-Run: python benchmarks/goland_exact.py [runs]
+flexsim's bytecode is compiled first (``python -m compileall``), as an installed package has it (pip compiles it at
+install): where the environment sets PYTHONDONTWRITEBYTECODE=1 (this machine does) and the tree's bytecode is stale,
+every process would otherwise compile flexsim's modules from source, 0.15-0.25 s of CPU that a user's run does not
+pay; ``--source`` leaves the bytecode as it is (the last line's "bytecode" says which).
+
+Run: python benchmarks/goland_exact.py [runs] [--source]
 """
 
 import json
@@ -58,7 +63,12 @@ def timed(cmd: list[str], env: dict) -> tuple[float, float, float]:
 
 
 def main():
-    runs = int(sys.argv[1]) if len(sys.argv) > 1 else 5
+    args = [a for a in sys.argv[1:] if not a.startswith("--")]
+    runs = int(args[0]) if args else 5
+    compiled = "--source" not in sys.argv
+    if compiled:
+        subprocess.run([sys.executable, "-m", "compileall", "-q", str(ROOT / "flexsim")], check=True,
+                       stdout=subprocess.DEVNULL)
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         scen = scenario(Path(tmp))
@@ -74,8 +84,9 @@ def main():
     med = {k: statistics.median(r[k] for r in rows) for k in rows[0]}
     med["runs"] = runs
     med["load"] = os.getloadavg()[0]
+    med["bytecode"] = "compiled" if compiled else "as found"
     print(f"medians of {runs} runs (load {med['load']:.2f}): " + ", ".join(
-        f"{k} {v:.3f}" for k, v in med.items() if k not in ("runs", "load")))
+        f"{k} {v:.3f}" for k, v in med.items() if k not in ("runs", "load", "bytecode")))
     print(json.dumps(med))
 
 
