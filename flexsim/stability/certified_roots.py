@@ -47,7 +47,7 @@ from scipy.linalg import lapack
 from . import tracking
 
 U = np.finfo(float).eps / 2  # the unit roundoff
-_getrf, _getrs = lapack.zgetrf, lapack.zgetrs
+_getrf, _getrs, _gebal = lapack.zgetrf, lapack.zgetrs, lapack.dgebal
 RQI_ITERATIONS = 8  # LU factorizations at most (_rayleigh)
 RQI_STEPS = 16  # inverse-iteration steps at most
 STEP_RATIO = 0.1  # a step that lowers the residual by less than this factor: the next factors at the quotient
@@ -106,7 +106,7 @@ class Bases:
         matrices A (for the balancing; None: none)."""
         k, n = len(idx), vectors.shape[1]
         if A is not None:  # LAPACK's balancing (gebal, scaling only: powers of 2, exact), as eig's own
-            self.D[idx] = [sla.matrix_balance(a, permute=False, separate=True)[1][0] for a in A]
+            self.D[idx] = _balancing(A)
         else:
             self.D[idx] = 1.0
         form = _pairs(vectors) if self.real is not None else None
@@ -166,21 +166,31 @@ def _pairs(V: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     nxt = np.zeros((m, n), bool)
     nxt[:, :-1] = (V[:, :, 1:] == V[:, :, :-1].conj()).all(axis=1)
     order, npair = np.empty((m, n), int), np.empty(m, int)
-    for i in range(m):
-        firsts, reals, k = [], [], 0
-        while k < n:
-            if isreal[i, k]:
-                reals.append(k)
-                k += 1
-            elif k + 1 < n and nxt[i, k]:
-                firsts.append(k)
-                k += 2
-            else:
-                return None
-        f = np.array(firsts, int)
-        order[i] = np.concatenate([f, f + 1, np.array(reals, int)])
+    for i in range(m):  # the complex columns taken two by two in order: each a column and its conjugate next
+        c = np.flatnonzero(~isreal[i])
+        f = c[0::2]
+        if c.size % 2 or not (np.array_equal(c[1::2], f + 1) and nxt[i, f].all()):
+            return None
+        order[i] = np.concatenate([f, f + 1, np.flatnonzero(isreal[i])])
         npair[i] = f.size
     return order, npair
+
+
+def _balancing(A: np.ndarray) -> np.ndarray:
+    """The scales (k, n) of LAPACK's balancing of each A (k, n, n) by scaling only (gebal, job 'S': powers of 2,
+    as eig's own): scipy.linalg.matrix_balance(a, permute=False, separate=True)'s, from the same LAPACK call
+    without its checks and permutation bookkeeping (a matrix not finite goes through it: its error)."""
+    out = np.ones(A.shape[:2])
+    for i, a in enumerate(A):
+        if a.dtype != np.float64 or not np.isfinite(a).all():
+            out[i] = sla.matrix_balance(a, permute=False, separate=True)[1][0]
+            continue
+        _, lo, hi, ps, info = _gebal(a, scale=1, permute=0)
+        if info < 0:
+            out[i] = sla.matrix_balance(a, permute=False, separate=True)[1][0]
+            continue
+        out[i, lo:hi + 1] = ps[lo:hi + 1]
+    return out
 
 
 def _rows(M: np.ndarray, p: int) -> np.ndarray:

@@ -98,7 +98,10 @@ class Structure:
         Dr, Di = t.real, t.imag * scale[:, None]
         K = np.eye(s)[None] - self.HF[None] * Di[:, None, :]
         DrH = Dr[:, :, None] * self.H[None]
-        rhs = np.concatenate([self.HA0[None] + self.HF @ DrH, np.broadcast_to(np.eye(s), (m, s, s))], axis=2)
+        n = self.H.shape[1]
+        rhs = np.empty((m, s, n + s))
+        np.add(self.HA0[None], self.HF @ DrH, out=rhs[:, :, :n])
+        rhs[:, :, n:] = np.eye(s)
         good = np.ones(m, bool)
         try:
             sol = np.linalg.solve(K, rhs)
@@ -111,7 +114,6 @@ class Structure:
                     good[i] = True
                 except np.linalg.LinAlgError:
                     pass
-        n = self.H.shape[1]
         Kinv = sol[:, :, n:]
         cond = np.abs(K).sum(axis=2).max(axis=1) * np.abs(Kinv).sum(axis=2).max(axis=1)
         good &= np.isfinite(cond) & (cond <= K_COND)
@@ -256,7 +258,7 @@ def discs(sb: SpeedBasis, bases: certified_roots.Bases, N: np.ndarray, j: np.nda
     p = int(bases.npair[sb.slot])
     dN = N - sb.Nt[None]
     Xr = bases.Xr[sb.slot]
-    Qr = dN @ Xr
+    Qr = (dN.reshape(m * s, n) @ Xr).reshape(m, s, n)  # (one product: the same numbers as per mode)
     Q = _q_complex(Qr, p)  # (m, s, n)
     aQ1 = np.abs(Q).sum(axis=2)  # |Q| 1 (m, s)
     na = np.abs(dN) @ sb.aXw  # |N - N_t| |Xr| |U| 1 (m, s)
@@ -335,7 +337,8 @@ def _rqi(sb: SpeedBasis, Q: np.ndarray, sigma: np.ndarray, j: np.ndarray) -> tup
             if not act.size:
                 break
             k = act.size
-            Qa, ja, ya, ra = Q[act], j[act], y[act], np.arange(k)
+            every = k == m  # (act is then 0 .. m - 1: no copies)
+            Qa, ja, ya, ra = (Q, j, y.copy(), rows) if every else (Q[act], j[act], y[act], np.arange(k))
             e = d[None] - shift[act][:, None]
             delta_j = e[ra, ja].copy()
             rho = np.abs(e).max(axis=1)
