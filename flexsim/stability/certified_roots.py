@@ -54,6 +54,8 @@ STEP_RATIO = 0.1  # a step that lowers the residual by less than this factor: th
 COST_MARGIN = 1e-9  # a competing disc's lowest cost must exceed the found root's by this much
 SMALL_IMAG = 1e-9  # |Im l| / |l| below which a root not proved real is left to the full eigenproblem
 Z_ENTRY = 0.25  # _refined: the largest first-order coupling |B_kl / (B_ll - B_kk)| it separates
+REFRESH_STEPS = 4  # Bases.refresh: first-order steps at most
+REFRESH_Z = 1e-6  # Bases.refresh: the largest first-order coupling after which one step more is the last
 MAX_BYTES = 256e6  # the bases of all modes (two complex n x n matrices each) at most this much memory (their real
 # forms, three real n x n matrices more, come on top: Bases.empty takes the same problems as before them)
 
@@ -143,6 +145,74 @@ class Bases:
                     w[i, :2 * p] = 2.0
                 self.npair[idx], self.Xr[idx], self.Yr[idx], self.aYr[idx] = npair, Xr, Yr, np.abs(Yr)
                 self.aXw[idx] = np.einsum("mik,mk->mi", np.abs(Xr), w)
+
+    def refresh(self, slot: int, A: np.ndarray) -> bool:
+        """Problem ``slot``'s real-form basis (kept) made a basis of eigenvectors of A (n, n) (real) without an
+        eigenproblem: the first-order similarity of ``_refined`` applied to the basis itself, X <- X (I + Z), Z_kl =
+        B_kl / (B_ll - B_kk) (k != l) for B = Y A X (the Jacobi-like step of eigenvector refinement, quadratic
+        where the roots are simple: the off-diagonal of the next B is of second order in Z; Wilkinson 1965, ch. 2
+        sec. 2.6 ff.), in the real form (Z' = U Z U^-1 real, as ``_refined_real``; the pairs stay pairs), its
+        columns normalized, repeated until the largest |Z_kl| is below REFRESH_Z (then one step more) and at most
+        REFRESH_STEPS times. False (the basis left as it was) where an entry |Z_kl| > Z_ENTRY (roots too close for
+        first order), a step is not finite or singular, or it did not converge: the caller then solves the
+        eigenproblem. Any basis is one for the discs (module docstring): the refresh only makes them small; the
+        balancing D is A's (``set``), the followed column j is left."""
+        if self.real is None or not self.real[slot] or not self.known[slot]:
+            return False
+        n, p = A.shape[0], int(self.npair[slot])
+        f, s_, r = slice(0, p), slice(p, 2 * p), slice(2 * p, None)
+        Xr, Yr = self.Xr[slot].copy(), self.Yr[slot].copy()
+        B = np.empty((n, n), complex)
+        done = False
+        with np.errstate(all="ignore"):
+            for step in range(REFRESH_STEPS):
+                _similar(Yr @ (A @ Xr), p, B)
+                d = np.diagonal(B)
+                Z = B / (d[None, :] - d[:, None])
+                np.fill_diagonal(Z, 0.0)
+                za = np.abs(Z)
+                if not np.isfinite(za).all() or za.max() > Z_ENTRY:
+                    return False
+                last = za.max() < REFRESH_Z
+                M = np.empty_like(Z)  # U Z U^-1 (``_refined_real``): rows (f, s) -> (f + s, i (f - s)), then columns
+                M[f], M[s_], M[r] = Z[f] + Z[s_], 1j * (Z[f] - Z[s_]), Z[r]
+                Zr = np.empty((n, n))
+                Zr[:, f] = (0.5 * (M[:, f] + M[:, s_])).real
+                Zr[:, s_] = (0.5j * (M[:, s_] - M[:, f])).real
+                Zr[:, r] = M[:, r].real
+                Xr = Xr + Xr @ Zr
+                norm = np.sqrt((Xr * Xr).sum(axis=0))
+                norm[f] = norm[s_] = np.sqrt(norm[f] ** 2 + norm[s_] ** 2)  # a pair's complex column: one norm
+                Xr = Xr / norm[None, :]
+                try:
+                    Yr = np.linalg.inv(Xr)
+                except np.linalg.LinAlgError:
+                    return False
+                if not (np.isfinite(Xr).all() and np.isfinite(Yr).all()):
+                    return False
+                if last:
+                    done = True
+                    break
+        if not done:
+            return False
+        X = np.empty((n, n), complex)
+        X.real[:, f] = X.real[:, s_] = Xr[:, f]
+        X.imag[:, f], X.imag[:, s_] = Xr[:, s_], -Xr[:, s_]
+        X.real[:, r], X.imag[:, r] = Xr[:, r], 0.0
+        Y = _rows(Yr, p)
+        aY, aX = np.abs(Y), np.abs(X)
+        G = np.abs(Y @ X - np.eye(n)).sum(axis=1).max()
+        G = G + 4 * (n + 2) * U * (aY @ aX).sum(axis=1).max()
+        if not (np.isfinite(G) and G < 0.5):
+            return False
+        w = np.ones(n)
+        w[:2 * p] = 2.0
+        self.D[slot] = _balancing(A[None])[0]
+        self.X[slot], self.Y[slot], self.g[slot], self.aY[slot], self.aX[slot] = X, Y, G, aY, aX.sum(axis=1)
+        self.pos[slot] = np.arange(n)
+        self.Xr[slot], self.Yr[slot], self.aYr[slot] = Xr, Yr, np.abs(Yr)
+        self.aXw[slot] = np.abs(Xr) @ w
+        return True
 
     def share(self, idx: np.ndarray, source: np.ndarray, j: np.ndarray) -> None:
         """Problems idx take the bases of problems ``source`` (their eigenvectors, inverse, bound and scales, as

@@ -356,12 +356,25 @@ def _rqi(sb: SpeedBasis, Q: np.ndarray, sigma: np.ndarray, j: np.ndarray) -> tup
             rhs = np.empty((k, s + 1, 1), complex)
             rhs[:, :s] = Qa @ w[:, :, None]
             rhs[:, s, 0] = kap * w[ra, ja]
+            sing = None
+            exact = (delta_j == 0) & ~Qa.any(axis=(1, 2))  # M = diag(d) and the shift on its root: K singular,
+            if exact.any():  # the vector e_j is M's (the speed basis's own mode at its own matrix): kept below
+                K[exact] = eye
             try:
                 z = np.linalg.solve(K, rhs)[:, :, 0]
-            except np.linalg.LinAlgError:
-                break
+            except np.linalg.LinAlgError:  # a shift on a root of M exactly (e.g. M diagonal: the speed basis's
+                # own matrix): that mode keeps its vector (its quotient and residual below), the others go on
+                z, sing = np.zeros((k, s + 1), complex), np.zeros(k, bool)
+                for i in range(k):
+                    try:
+                        z[i] = np.linalg.solve(K[i], rhs[i])[:, 0]
+                    except np.linalg.LinAlgError:
+                        sing[i] = True
             yn = w - (z[:, :s] @ P.T) * einv
             yn[ra, ja] -= z[:, s] * einv[ra, ja]
+            if sing is not None:
+                yn[sing] = ya[sing]
+            yn[exact] = ya[exact]
             yn *= (1.0 / np.sqrt((yn.real ** 2 + yn.imag ** 2).sum(axis=1)))[:, None]
             My = d[None] * yn + (Qa @ yn[:, :, None])[:, :, 0] @ P.T
             q = (yn.conj() * My).sum(axis=1)

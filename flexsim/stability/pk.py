@@ -208,12 +208,21 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
             # reduced frequency), shared by the others from the column of the root the tracker picks among its
             # roots; kept in slot m (its own slot may be refreshed later at this speed)
             top = int(np.argmax(om))
-            w_top, vv_top = solve_full(np.array([top]))
-            full[top] = False
-            rest_ = np.flatnonzero(np.arange(active.size) != top)
             on_speed[:] = False
             sb = None
-            if bases.known[active[top]]:
+            if wood and bases.refresh(m, state(np.array([top]))[0]):
+                # the speed before's basis refreshed to the top mode's matrix (Bases.refresh): no eigenproblem;
+                # every mode follows from it, the top one too, from the column the tracker picks among its centres
+                sb = low_rank.SpeedBasis.of(st, bases, m, A[top], Nm[top])
+            if sb is not None:
+                cand = (sb.ct.imag >= -1e-12)[None, :] | ~osc[:, None]
+                col_speed[active] = tracking.follow_shared(p_ref, v_ref, sb.ct, bases.X[m], W, cand)
+                on_speed[active] = True
+            else:
+                w_top, vv_top = solve_full(np.array([top]))
+                full[top] = False
+                rest_ = np.flatnonzero(np.arange(active.size) != top)
+            if sb is None and bases.known[active[top]]:
                 bases.share(np.array([m]), active[[top]], np.zeros(1, int))  # (its j unused: col_speed)
                 cand = (w_top.imag >= -1e-12) | ~osc[rest_][:, None]
                 jo = tracking.follow_shared(p_ref[rest_], v_ref[:, rest_], w_top[0], vv_top[0], W, cand)
