@@ -55,7 +55,7 @@ COST_MARGIN = 1e-9  # a competing disc's lowest cost must exceed the found root'
 SMALL_IMAG = 1e-9  # |Im l| / |l| below which a root not proved real is left to the full eigenproblem
 Z_ENTRY = 0.25  # _refined: the largest first-order coupling |B_kl / (B_ll - B_kk)| it separates
 REFRESH_STEPS = 4  # Bases.refresh: first-order steps at most
-REFRESH_Z = 1e-6  # Bases.refresh: the largest first-order coupling after which one step more is the last
+REFRESH_Z = 1e-5  # Bases.refresh: the largest first-order coupling after which one step more is the last
 MAX_BYTES = 256e6  # the bases of all modes (two complex n x n matrices each) at most this much memory (their real
 # forms, three real n x n matrices more, come on top: Bases.empty takes the same problems as before them)
 
