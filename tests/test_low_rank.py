@@ -143,3 +143,67 @@ def test_an_ill_conditioned_K_takes_the_solved_state_matrices_as_without_the_for
     without = pk.solve_modes(fd, 60.0, 0.45, p0, v0)
     assert np.array_equal(refused.p, without.p) and np.array_equal(refused.v, without.v)
     assert np.array_equal(refused.iterations, without.iterations)
+
+
+def test_a_refreshed_speed_basis_diagonalizes_the_next_matrix_and_a_far_one_is_refused():
+    """Bases.refresh: the eigenbasis of the top mode's matrix at one frequency, refreshed to the matrix at a nearby
+    one without an eigenproblem, is that matrix's eigenbasis to rounding (Y A X diagonal to 1e-11 of its entries,
+    its diagonal the eigenvalues to 1e-11, X = Xr U exactly, ||Y X - I|| small); a matrix too far (first-order
+    couplings beyond Z_ENTRY) is refused and the basis left as it was."""
+    fd = _model()
+    st = low_rank.Structure.of(fd)
+    bases, _, _, _ = _speed_basis(fd, st, 300.0)
+    N2, _ = st.N(np.array([330.0]))
+    A2 = st.A(N2)[0]
+    before = {f: getattr(bases, f)[1].copy() for f in ("X", "Y", "Xr", "Yr", "D", "g")}
+    assert bases.refresh(1, A2)
+    X, Y, p = bases.X[1], bases.Y[1], int(bases.npair[1])
+    assert not np.array_equal(X, before["X"])
+    B = Y @ A2 @ X
+    d = np.diagonal(B)
+    off = np.abs(B - np.diag(d)).max()
+    assert off <= 1e-11 * np.abs(d).max()
+    w = np.linalg.eigvals(A2)
+    assert all(np.abs(w - di).min() <= 1e-11 * np.abs(w).max() for di in d)
+    Xr = bases.Xr[1]
+    assert np.array_equal(X[:, :p], Xr[:, :p] + 1j * Xr[:, p:2 * p]) and np.array_equal(X[:, p:2 * p], X[:, :p].conj())
+    assert np.array_equal(X[:, 2 * p:], Xr[:, 2 * p:].astype(complex))
+    assert bases.g[1] < 1e-8 and np.abs(Y @ X - np.eye(X.shape[0])).max() < 1e-10
+    assert np.allclose(np.linalg.norm(X, axis=0), 1.0, rtol=1e-12, atol=0)
+    far = fd.E.shape[0]
+    rng = np.random.default_rng(7)
+    A_far = A2 + 0.5 * np.abs(w).max() * rng.standard_normal((far, far)) / np.sqrt(far)
+    kept = bases.X[1].copy()
+    assert not bases.refresh(1, A_far)
+    assert np.array_equal(bases.X[1], kept)
+
+
+def test_pk_roots_with_and_without_the_refreshed_speed_basis(monkeypatch):
+    """pk.solve_modes at two speeds (the bases carried): at the second the speed basis is the first's refreshed
+    (Bases.refresh) instead of the top mode's eigenproblem; the roots are those with the eigenproblem to 1e-9
+    (relative) and the iterations the same."""
+    fd1, fd2 = _model(), _model()
+    A_qs = np.linalg.solve(fd1.E, fd1.J0 + fd1.Z_each(np.zeros(1), quasi_steady=True)[0].real)
+    w, vv = np.linalg.eig(A_qs)
+    up = np.flatnonzero(w.imag > 0)
+    p0, v0 = w[up], vv[:, up] / np.linalg.norm(vv[:, up], axis=0)
+    used = []
+    original = certified_roots.Bases.refresh
+
+    def counting(self, slot, A):
+        r = original(self, slot, A)
+        used.append(r)
+        return r
+
+    def run():
+        r1 = pk.solve_modes(fd1, 60.0, 0.45, p0, v0)
+        return pk.solve_modes(fd2, 66.0, 0.45, r1.p, r1.v, bases=r1.bases)
+
+    monkeypatch.setattr(certified_roots.Bases, "refresh", counting)
+    refreshed = run()
+    assert any(used)
+    monkeypatch.setattr(certified_roots.Bases, "refresh", lambda self, slot, A: False)
+    eig = run()
+    assert refreshed.converged.all() and eig.converged.all()
+    assert np.all(np.abs(refreshed.p - eig.p) <= 1e-9 * np.abs(eig.p))
+    assert np.array_equal(refreshed.iterations, eig.iterations)
