@@ -31,6 +31,15 @@ formed from that term, then as above. A mode the speed basis did not certify goe
 next OWN_SPEEDS speeds. On Goland's exact wing: 3939 of its 4306 pencils certified through the rank-s term, the
 roots within 5.4e-8 of their modulus of those of E_k^-1 J_k solved (95.9 % within 1e-9; another BLAS kernel moves
 main's by 1.3e-7), the flutter speed by 9e-12.
+
+From the second speed on (rank-s form), the speed basis is the speed before's refreshed to this speed's top-mode
+matrix by first-order steps (certified_roots.Bases.refresh: X <- X (I + Z), quadratic, three steps at most speeds)
+instead of that mode's full eigenproblem, and every mode follows from it, the top one too; where the refresh does
+not converge (roots too close for first order) the eigenproblem is solved as before. Any basis is one for the
+discs: the certificate is unchanged, the refreshed basis only has to make them small (on Goland's exact wing the
+off-diagonal row sums of its Y A X are 2e-13 of the diagonal entries (median), LAPACK's eigenbasis's 2e-12). There:
+74 full eigenproblems instead of 171, the roots within 2e-8 of their modulus of those with the eigenproblem, the
+flutter speed by 2e-11.
 """
 
 from __future__ import annotations
@@ -203,10 +212,11 @@ def solve_modes(fd: FrequencyDomainModel, V: float, b_ref: float, p_start: np.nd
             full[got] = False
 
         if A is not None and it == 1 and active.size >= SPEED_BASIS_MIN:
-            # this speed's basis: the full eigenproblem of the highest-frequency mode's pencil (the nearest to the
-            # others' at this speed: their pencils differ by the transfers' change with frequency, small at high
-            # reduced frequency), shared by the others from the column of the root the tracker picks among its
-            # roots; kept in slot m (its own slot may be refreshed later at this speed)
+            # this speed's basis: of the highest-frequency mode's pencil (the nearest to the others' at this speed:
+            # their pencils differ by the transfers' change with frequency, small at high reduced frequency), kept
+            # in slot m: the speed before's refreshed to its matrix (rank-s form), else its full eigenproblem,
+            # shared by the others from the column of the root the tracker picks among its roots (its own slot may
+            # be refreshed later at this speed)
             top = int(np.argmax(om))
             on_speed[:] = False
             sb = None
