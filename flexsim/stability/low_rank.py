@@ -332,6 +332,7 @@ def _rqi(sb: SpeedBasis, Q: np.ndarray, sigma: np.ndarray, j: np.ndarray) -> tup
     act = np.arange(m)
     met = np.zeros(m, bool)
     eye = np.eye(s + 1)
+    qzero = ~Q.any(axis=(1, 2))  # Q_i = 0: M_i = diag(d)
     with np.errstate(all="ignore"):
         for _ in range(STEPS):
             if not act.size:
@@ -357,7 +358,7 @@ def _rqi(sb: SpeedBasis, Q: np.ndarray, sigma: np.ndarray, j: np.ndarray) -> tup
             rhs[:, :s] = Qa @ w[:, :, None]
             rhs[:, s, 0] = kap * w[ra, ja]
             sing = None
-            exact = (delta_j == 0) & ~Qa.any(axis=(1, 2))  # M = diag(d) and the shift on its root: K singular,
+            exact = (delta_j == 0) & qzero[act]  # M = diag(d) and the shift on its root: K singular,
             if exact.any():  # the vector e_j is M's (the speed basis's own mode at its own matrix): kept below
                 K[exact] = eye
             try:
