@@ -274,6 +274,7 @@ class ExponentialMarcher:
         self.c = sim.functions.etd_coefficients(A, dt, self.K)
         # exact beams: the mass matrix iteration about the trim's (ResidualRhs), not E(x) built every call
         self._rhs = ResidualRhs(sim, self.x0, A, lin, ResidualRhs.tolerance(self.h)) if sim.model.structure.nonlinear else sim.parametric_rhs()
+        self._end_winds: list[np.ndarray] = []  # the strip winds at the step ends of the last run
 
     def run(self, t_end: float, limits: Limits) -> tuple[np.ndarray, np.ndarray, "_Forcing", bool, str, float]:
         """(t, X, F, complete, message, integrate seconds) at the output samples, F the interpolant's forcing
@@ -289,6 +290,7 @@ class ExponentialMarcher:
         y = np.zeros(n)
         f0 = self._rhs(0.0, self.x0)
         F_n = f0
+        self._end_winds = [self._rhs.w]  # the strip winds at each step end (the outputs' exact evaluations there)
         # the march in F = A y + N (c.P1 A = c.E - I): a = y + P1 F_n, y_next = a + P2 F_a - (P2 E) F_n, three
         # products per step; N_n = F_n - A y_n and N_a - N_n = F_a - E F_n follow for all steps at once below
         Ystart = np.zeros((n_steps + 1, n))  # y at each step start (and the last end)
@@ -319,6 +321,7 @@ class ExponentialMarcher:
             except (np.linalg.LinAlgError, AnalysisError) as e:
                 done, complete, message = i + 1, False, f"run stopped at t = {tn + self.h:.6g} s: {e}"
                 break
+            self._end_winds.append(self._rhs.w)
         t_int = time.perf_counter() - t0
         Nn = Fn[:done] - Ystart[:done] @ self.A.T
         dN = Fa[:done] - Fn[:done] @ c.E.T
@@ -349,17 +352,22 @@ class ExponentialMarcher:
         """xdot at samples: A (x - x0) + F."""
         return (X - self.x0) @ self.A.T + F
 
-    def _exact(self, t: np.ndarray, X: np.ndarray, Xd: np.ndarray) -> np.ndarray:
+    def _exact(self, t: np.ndarray, X: np.ndarray, Xd: np.ndarray, samples: np.ndarray | None = None) -> np.ndarray:
         """The nonlinear output function at the samples (one buffer evaluation each: cheaper than a mapped
-        function for the few hundred step ends)."""
+        function for the few hundred step ends). ``samples``: the sample indices of the rows; at a step end
+        (sample i K) the state is x0 + y_i, the state the march's right-hand side was called at (the same sum),
+        so its strip winds are the march's (_end_winds), not evaluated again."""
         sim = self.sim
         # outputs compiled as the right-hand side is asked to be (not again where compiling it failed)
         mode = sim.compiled if sim.compiled == "auto" or self._rhs.compiled else False
         f = sim.functions.outputs(mode).buffer
         Y = np.empty((t.size, f.shapes[0][0]))
         U = sim.controls_at(t)
+        ends = self._end_winds
         for k in range(t.size):
-            Y[k] = f(X[k], Xd[k], U[k], sim.strip_winds(X[k:k + 1])[0], sim.p)[0][:, 0]
+            i, at_end = divmod(int(samples[k]), self.K) if samples is not None else (0, 1)
+            w = ends[i] if at_end == 0 and i < len(ends) else sim.strip_winds(X[k:k + 1])[0]
+            Y[k] = f(X[k], Xd[k], U[k], w, sim.p)[0][:, 0]
         return Y
 
     def _nodes(self, n: int) -> list[np.ndarray]:
@@ -384,7 +392,7 @@ class ExponentialMarcher:
         model = sim.model
         U = np.asarray(sim.u_trim, float)[None, :] + sim.inputs.delta_array(model.controls, t).T
         if exact or self.lin is None or t.size < 3:
-            Y = self._exact(t, X, self.rates(X, F.at(np.arange(t.size))))
+            Y = self._exact(t, X, self.rates(X, F.at(np.arange(t.size))), np.arange(t.size))
         else:
             lin = self.lin
             pt = lin.point
@@ -401,7 +409,7 @@ class ExponentialMarcher:
                 rows, cols = np.flatnonzero(nz.any(axis=1)), np.flatnonzero(nz.any(axis=0))
                 Y[rows] += dw[np.ix_(rows, cols)] @ lin.D_w[:, cols].T
             for nodes in self._nodes(t.size):
-                r = self._exact(t[nodes], X[nodes], self.rates(X[nodes], F.at(nodes))) - Y[nodes]
+                r = self._exact(t[nodes], X[nodes], self.rates(X[nodes], F.at(nodes)), nodes) - Y[nodes]
                 span = slice(nodes[0], nodes[-1] + 1)
                 Y[span] += CubicSpline(t[nodes], r, axis=0)(t[span]) if nodes.size > 1 else r
         R = X[:, model.layout.groups["R"]]
@@ -463,11 +471,13 @@ class ParametricRhs:
         self.f, self.kind, self.compiled = ev.buffer, ev.kind, ev.compiled
         self.sim = sim
         self.u_const = sim.controls_at(0.0)[0] if not sim.inputs.inputs else None
+        self.w: np.ndarray | None = None
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
         sim = self.sim
         u = self.u_const if self.u_const is not None else sim.controls_at(t)[0]
-        expl, Edd, rhs = self.f(x, u, sim.strip_winds(x[None, :])[0], sim.p)
+        self.w = sim.strip_winds(x[None, :])[0]  # the last call's strip winds (the march's outputs reuse them)
+        expl, Edd, rhs = self.f(x, u, self.w, sim.p)
         out = expl[:, 0].copy()
         if self.dyn.size:
             _, _, sol, info = dgesv(Edd, rhs[:, 0], overwrite_a=True, overwrite_b=True)
@@ -531,6 +541,7 @@ class ResidualRhs:
         self._rows = np.concatenate([self.dyn, self.other]) if self.block else self.free
         self._AB = None if A is None else self._split(A, self.B)
         self.iterations = 0  # residual evaluations (the notes and the benchmark)
+        self.w: np.ndarray | None = None  # the last call's strip winds
 
     def _split(self, A, B):
         """(A_d, A_o, B_d, B_o): the linear model's rows for _linear, dense in the dynamic rows and sparse in
@@ -649,7 +660,7 @@ class ResidualRhs:
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
         sim = self.sim
         u = self.u_const if self.u_const is not None else sim.controls_at(t)[0]
-        w = sim.strip_winds(x[None, :])[0]
+        w = self.w = sim.strip_winds(x[None, :])[0]  # the last call's strip winds (the march's outputs reuse them)
         ins = np.concatenate([u, w])
         guess = self._guess(t, x, ins)
         for attempt in range(2):

@@ -20,7 +20,7 @@ import numpy as np
 from ..spec.schema import MAX_ELEMENT_ROTATION
 from .part import ComponentShapes, Dof, MassPoints, Point, RangeCheck, StructurePart, dm
 from .sections import gauss_points, interpolate_stations
-from .strain_beam import SectionState, StrainBeam, element_function
+from .strain_beam import _AXIS, SectionState, StrainBeam, element_function
 
 SPACING_TOLERANCE = 1e-9  # node spacing against the element's exact chord, relative to the element length
 
@@ -40,6 +40,14 @@ class RotationScreen:
 
     def __init__(self, name: str, beam: StrainBeam, cols: np.ndarray):
         self.name, self.beam, self.cols = name, beam, cols
+        # ok()'s gather, made once: theta_k = theta0_k (or 0) + sign q of each motion's state columns, the numbers
+        # element_rotations gives (the same sums), without its per-call index lookups
+        n = beam.n_elements
+        self._base = np.zeros((1, n, 3))
+        if beam.curved:
+            self._base += beam.theta0
+        self._parts = [(axis, sign, np.asarray(cols)[beam._index(m, 0):beam._index(m, 0) + n])
+                       for m in beam.motions if m in _AXIS for axis, sign in [_AXIS[m]]]
 
     def angles(self, X: np.ndarray) -> np.ndarray:
         """|theta_k| (P, n) of the samples X (P, n_x)."""
@@ -47,7 +55,12 @@ class RotationScreen:
             return np.linalg.norm(self.beam.element_rotations(X[:, self.cols]), axis=-1)
 
     def ok(self, x: np.ndarray) -> bool:
-        return not (self.angles(x[None, :]).max(initial=0.0) > MAX_ELEMENT_ROTATION)
+        """Whether every element of state x is within the bound: angles(x[None, :]) in the same operations."""
+        th = self._base.copy()
+        for axis, sign, idx in self._parts:
+            th[..., axis] += sign * x[idx]
+        with np.errstate(invalid="ignore"):
+            return not (np.linalg.norm(th, axis=-1).max(initial=0.0) > MAX_ELEMENT_ROTATION)
 
     def first(self, X: np.ndarray):
         """(row, message) of the first sample of X (P, n_x) with an element beyond the bound, or None."""
