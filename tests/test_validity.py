@@ -187,3 +187,29 @@ overrides = {{{modal}}}
     (failure,) = res["failures"]
     assert failure.startswith("s: no static equilibrium at load scale 2, 0 m/s: the jacobian is singular "
                               "(LinAlgError: Singular matrix)")
+
+
+def test_a_rotation_screen_tests_one_state_as_it_tests_many():
+    """RotationScreen.ok (one state, the per-step screen of a march, its gather made once) gives the answer of
+    angles() (element_rotations over samples) for straight and curved beams, partial motions and state columns in
+    any order, on states inside, beyond and at the bound, and non-finite ones."""
+    from flexsim.structure.exact_beam import RotationScreen
+
+    rng = np.random.default_rng(7)
+    n = 6
+    s = np.linspace(0.0, 3.0, n + 1)
+    theta0 = rng.normal(0.0, 0.2, (n, 3))
+    for motions, curved in ((("flap", "chord", "torsion"), False), (("flap", "torsion", "axial"), True),
+                            (("chord",), True), (("flap", "chord", "torsion", "axial"), False)):
+        beam = StrainBeam(s, motions, np.ones((n, 4)), theta0 if curved else None)
+        cols = rng.permutation(40)[: beam.n]
+        screen = RotationScreen("wing", beam, cols)
+        X = rng.normal(0.0, 0.5, (200, 40))
+        X[0] = 0.0
+        X[1, cols[0]] = np.nan
+        X[2, cols[0]] = np.inf
+        X[3] = 0.0
+        X[3, cols[0]] = MAX_ELEMENT_ROTATION  # the first motion's first element exactly at the bound
+        expected = ~(screen.angles(X).max(axis=1, initial=0.0) > MAX_ELEMENT_ROTATION)
+        assert [screen.ok(x) for x in X] == list(expected)
+        assert expected.any() and not expected.all()

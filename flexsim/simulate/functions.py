@@ -84,6 +84,7 @@ class SimulationFunctions:
         self._outputs: dict = {}
         self._wind_positions: BufferFunction | None = None
         self._etd: dict = {}
+        self._kept: dict = {}
 
     def rhs(self, free: np.ndarray | None, compile=False) -> tuple["_Evaluator", np.ndarray]:
         """(evaluator of (x, u, w, p) -> (explicit rows, E_dd, rhs_d), dynamic rows)."""
@@ -125,8 +126,21 @@ class SimulationFunctions:
     def etd_coefficients(self, A: np.ndarray, dt: float, K: int):
         """The ETD2 coefficients of A at the sample interval dt and K samples per step (one A at a time: the
         matrices are large)."""
-        key = (hashlib.sha1(np.ascontiguousarray(A, float).tobytes()).hexdigest(), dt, K)
+        key = (fingerprint(A), dt, K)
         if key not in self._etd:
             self._etd.clear()
             self._etd[key] = etd_coefficients(A, dt, K)
         return self._etd[key]
+
+    def kept(self, name: str, key: tuple, make):
+        """``make()``, kept for the last ``key`` asked under ``name`` (compared by ==; a gust family marches one trim
+        many times, so a march's setup from the trim's linear model is made once per trim, not once per run)."""
+        held = self._kept.get(name)
+        if held is None or held[0] != key:
+            held = self._kept[name] = (key, make())
+        return held[1]
+
+
+def fingerprint(a: np.ndarray) -> str:
+    """The SHA-1 of an array's values (float64, C order), hashed from its buffer (no copy where it is one)."""
+    return hashlib.sha1(np.ascontiguousarray(a, float)).hexdigest()

@@ -26,7 +26,7 @@ from ..model.build import Model
 from ..model.functions import dynamic_rows, explicit_rates
 from ..model.kinematics import c_bi
 from ..model.validity import StateScreen
-from .functions import SimulationFunctions
+from .functions import SimulationFunctions, fingerprint
 from .history import History, Limits, clip_to_load_factor, deflection_bounds, first_bad
 from .inputs import InputSet
 from .linear_run import strip_wind_along_trim
@@ -533,13 +533,22 @@ class ResidualRhs:
         self.other = np.setdiff1d(self.free, self.dyn)
         u0 = self.u_const if self.u_const is not None else sim.controls_at(0.0)[0]
         w0 = sim.strip_winds(x0[None, :])[0]
-        self._factorize(x0, u0, w0, self._mass_matrix_of(lin, x0, u0, w0))
         self.A, self.last = A, np.zeros(lay.n)
         self._now = self._before = None  # (t, remainder) of the last call, and of the last at an earlier time
         self._lin_at = None  # (x, A x + B [u; w]) of the call in progress
-        self.B = self._input_matrix(lin, mask, len(u0), w0.size) if A is not None else None
-        self._rows = np.concatenate([self.dyn, self.other]) if self.block else self.free
-        self._AB = None if A is None else self._split(A, self.B)
+
+        def setup():  # what depends on the trim, its linear model and the march's A alone
+            self._factorize(x0, u0, w0, self._mass_matrix_of(lin, x0, u0, w0))
+            self.B = self._input_matrix(lin, mask, len(u0), w0.size) if A is not None else None
+            self._rows = np.concatenate([self.dyn, self.other]) if self.block else self.free
+            self._AB = None if A is None else self._split(A, self.B)
+            return self.lu, self.Edo, self.block, self.B, self._rows, self._AB
+
+        # made once per trim, linear model and A for a gust family (its arrays are only read: _factorize, where
+        # the iteration slows down, replaces them on this instance)
+        key = (None if A is None else fingerprint(A), lin, x0.tobytes(), u0.tobytes(), w0.tobytes(),
+               np.asarray(sim.p, float).tobytes(), self.free.tobytes())
+        self.lu, self.Edo, self.block, self.B, self._rows, self._AB = sim.functions.kept("residual rhs", key, setup)
         self.iterations = 0  # residual evaluations (the notes and the benchmark)
         self.w: np.ndarray | None = None  # the last call's strip winds
 
@@ -603,7 +612,7 @@ class ResidualRhs:
             self.Edo = Edo if np.any(Edo) else None
             self.block = True
         else:
-            self.lu, self.block = sla.lu_factor(E[np.ix_(f, f)]), False
+            self.lu, self.Edo, self.block = sla.lu_factor(E[np.ix_(f, f)]), None, False
 
     def _correction(self, r: np.ndarray) -> np.ndarray:
         """E_0^-1 r over the free states (in their order). LAPACK's getrs on the LU straight (what

@@ -46,8 +46,12 @@ class RotationScreen:
         self._base = np.zeros((1, n, 3))
         if beam.curved:
             self._base += beam.theta0
-        self._parts = [(axis, sign, np.asarray(cols)[beam._index(m, 0):beam._index(m, 0) + n])
-                       for m in beam.motions if m in _AXIS for axis, sign in [_AXIS[m]]]
+        parts = [(axis, sign, np.asarray(cols)[beam._index(m, 0):beam._index(m, 0) + n])
+                 for m in beam.motions if m in _AXIS for axis, sign in [_AXIS[m]]]
+        # one scatter: the flat positions k 3 + axis of th, the state columns and signs feeding them
+        self._pos = np.concatenate([3 * np.arange(n) + axis for axis, _, _ in parts]) if parts else np.zeros(0, int)
+        self._idx = np.concatenate([idx for _, _, idx in parts]) if parts else np.zeros(0, int)
+        self._sign = np.concatenate([np.full(n, sign) for _, sign, _ in parts]) if parts else np.zeros(0)
 
     def angles(self, X: np.ndarray) -> np.ndarray:
         """|theta_k| (P, n) of the samples X (P, n_x)."""
@@ -57,8 +61,7 @@ class RotationScreen:
     def ok(self, x: np.ndarray) -> bool:
         """Whether every element of state x is within the bound: angles(x[None, :]) in the same operations."""
         th = self._base.copy()
-        for axis, sign, idx in self._parts:
-            th[..., axis] += sign * x[idx]
+        th.reshape(-1)[self._pos] += self._sign * x[self._idx]
         with np.errstate(invalid="ignore"):
             return not (np.linalg.norm(th, axis=-1).max(initial=0.0) > MAX_ELEMENT_ROTATION)
 
