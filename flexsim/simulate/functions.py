@@ -82,7 +82,6 @@ class SimulationFunctions:
         self.model = model
         self._rhs: dict = {}
         self._outputs: dict = {}
-        self._wind_positions: BufferFunction | None = None
         self._etd: dict = {}
         self._kept: dict = {}
 
@@ -117,11 +116,18 @@ class SimulationFunctions:
         ev.refresh()
         return ev
 
-    def wind_positions(self) -> BufferFunction:
-        """x -> the strips' inertial positions (3, n_strips), as a view valid until the next call."""
-        if self._wind_positions is None:
-            self._wind_positions = BufferFunction(densified(self.model.functions.wind_positions()))
-        return self._wind_positions
+    def wind_positions(self, compile=False) -> BufferFunction:
+        """x -> the strips' inertial positions (3, n_strips), as a view valid until the next call; compiled as
+        ``compile`` says (the march's right-hand side asks for them at every call: 30k instructions for the
+        45-element flying wing's 88 strips, 0.044 ms in the virtual machine, about 0.01 ms compiled; the same
+        numbers, CasADi's generated C evaluating the same operations)."""
+        mode = _mode(compile)
+        key = ("wind positions", mode)
+        if key not in self._rhs:
+            self._rhs[key] = _Evaluator(self.model.functions.wind_positions(), mode)
+        ev = self._rhs[key]
+        ev.refresh()
+        return ev.buffer
 
     def etd_coefficients(self, A: np.ndarray, dt: float, K: int):
         """The ETD2 coefficients of A at the sample interval dt and K samples per step (one A at a time: the

@@ -167,7 +167,7 @@ class NonlinearSimulator:
         if not (self.disturbances and n_s):
             return np.zeros((X.shape[0], 3 * n_s))
         if X.shape[0] == 1:  # the march's right-hand side: one state, through the cached evaluator
-            P = self.functions.wind_positions()(X[0])[0]  # (3, n_s)
+            P = self.functions.wind_positions(self.compiled)(X[0])[0]  # (3, n_s), compiled as the march is
             if self._gusts_only:  # 1-cos gusts: nothing to evaluate until a strip is inside one
                 north = P[0]
                 lo, hi = north.min(), north.max()
@@ -678,7 +678,10 @@ class ResidualRhs:
             for k in range(self.MAX_ITER):
                 self.iterations += 1
                 d = self._correction(self.r(xd, x, u, w, sim.p)[0].ravel())
-                xd[self.free] -= d
+                if self._all_free:
+                    xd -= d
+                else:
+                    xd[self.free] -= d
                 step = np.abs(d).max()
                 if not np.isfinite(step):
                     break
