@@ -298,9 +298,9 @@ def test_recording_quaternions_are_the_body_to_inertial_rotations():
 
 
 def test_compiled_right_hand_side_equals_the_virtual_machine(trainer, trainer_lin, tmp_path, monkeypatch):
-    """The ETD march with the parametric right-hand side compiled to machine code (cached library) gives the
-    virtual machine's right-hand side to rounding and the same history; without a C compiler it falls back
-    and says so."""
+    """The ETD march with the parametric right-hand side (and the strip positions) compiled to machine code
+    (cached libraries) gives the virtual machine's right-hand side to rounding and the same history; without a C
+    compiler it falls back and says so."""
     from flexsim.model import compiled
     from flexsim.simulate.inputs import ControlInput, InputSet
     from flexsim.simulate.nonlinear import ParametricRhs
@@ -325,6 +325,10 @@ def test_compiled_right_hand_side_equals_the_virtual_machine(trainer, trainer_li
         x[model.layout.groups["R"]] += [15.0 + 60.0 * t, 0.0, 0.0]  # inside the gust
         a, b = f_vm(t, x), f_c(t, x)
         np.testing.assert_allclose(b, a, rtol=1e-12, atol=1e-12 * np.abs(a).max())
+        # the strip positions, compiled as the march is (same operations: bit for bit on this machine)
+        p_vm, p_c = vm.functions.wind_positions(False)(x)[0].copy(), fast.functions.wind_positions(True)(x)[0]
+        np.testing.assert_allclose(p_c, p_vm, rtol=1e-14, atol=1e-14 * np.abs(p_vm).max())
+    assert list((tmp_path / "cache").glob("strip_positions_*.so"))
     h_vm = vm.run_etd(tr.x, A, 1.0, 0.002, step=0.01, lin=lin)
     h_c = fast.run_etd(tr.x, A, 1.0, 0.002, step=0.01, lin=lin)
     assert h_c.extra["rhs"] == "compiled" and h_vm.extra["rhs"] == "virtual machine"

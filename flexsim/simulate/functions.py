@@ -120,7 +120,7 @@ class SimulationFunctions:
         """x -> the strips' inertial positions (3, n_strips), as a view valid until the next call; compiled as
         ``compile`` says (the march's right-hand side asks for them at every call: 30k instructions for the
         45-element flying wing's 88 strips, 0.044 ms in the virtual machine, about 0.01 ms compiled; the same
-        numbers, CasADi's generated C evaluating the same operations)."""
+        numbers to rounding: CasADi's generated C evaluates the same operations, bit for bit on this machine)."""
         mode = _mode(compile)
         key = ("wind positions", mode)
         if key not in self._rhs:
