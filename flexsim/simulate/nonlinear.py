@@ -632,10 +632,14 @@ class ResidualRhs:
         whatever their start, but through E_do (the attitude rates, where the wind blows) their start is felt
         in the dynamic rows' first correction."""
         Ad, Ao, Bd, Bo = self._AB
-        out = np.concatenate([Ad @ x, Ao @ x])
+        nd = Ad.shape[0]
+        out = np.empty(nd + Ao.shape[0])
+        np.matmul(Ad, x, out=out[:nd])
+        out[nd:] = 0.0
+        _csr_times(Ao, x, out[nd:])
         if Bd is not None:
-            out[: Ad.shape[0]] += Bd @ ins
-            out[Ad.shape[0]:] += Bo @ ins
+            out[:nd] += Bd @ ins
+            out[nd:] += _csr_times(Bo, ins, np.zeros(Bo.shape[0]))
         return out
 
     def _guess(self, t, x, ins):
@@ -698,6 +702,22 @@ class ResidualRhs:
             if attempt == 0:  # diverging or too slow: E(x) itself, once
                 self._factorize(x, u, w)
         raise NotConverged(f"the mass-matrix iteration did not converge at t = {t:.6g} s")
+
+
+try:  # scipy's compiled CSR product, the one csr_matrix @ v calls (scipy/sparse/_compressed.py, _matmul_vector)
+    from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
+except ImportError:  # a scipy whose private parts differ: the public product
+    _csr_matvec = None
+
+
+def _csr_times(M, v: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """y + M v for a float64 CSR matrix M, into y (zeros: M @ v bit for bit, as scipy's product adds into zeros),
+    without the sparse product's per-call dispatch (~10 us, twice per right-hand-side call of a march)."""
+    if _csr_matvec is None:
+        y += M @ v
+    else:
+        _csr_matvec(M.shape[0], M.shape[1], M.indptr, M.indices, M.data, v, y)
+    return y
 
 
 def _solve_lu(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> np.ndarray:
