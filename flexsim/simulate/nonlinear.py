@@ -114,6 +114,7 @@ class NonlinearSimulator:
         self._gusts_only = all(isinstance(d, OneMinusCosine) for d in self.disturbances)
         self._integrators: dict = {}
         self._parametric_rhs: ParametricRhs | None = None
+        self._positions = None  # the strip positions' evaluator of the run (strip_winds)
 
     @property
     def symbolic_ode(self) -> "SymbolicOde":
@@ -167,7 +168,9 @@ class NonlinearSimulator:
         if not (self.disturbances and n_s):
             return np.zeros((X.shape[0], 3 * n_s))
         if X.shape[0] == 1:  # the march's right-hand side: one state, through the cached evaluator
-            P = self.functions.wind_positions(self.compiled)(X[0])[0]  # (3, n_s), compiled as the march is
+            if self._positions is None:  # compiled as the march is; fetched once per run (run_etd)
+                self._positions = self.functions.wind_positions(self.compiled)
+            P = self._positions(X[0])[0]  # (3, n_s)
             if self._gusts_only:  # 1-cos gusts: nothing to evaluate until a strip is inside one
                 north = P[0]
                 lo, hi = north.min(), north.max()
@@ -199,6 +202,7 @@ class NonlinearSimulator:
         lin: the linear model of the trim at x0, for the outputs' linear part (without it, or with
         ``exact_outputs``, the nonlinear output function is evaluated at every sample)."""
         t_start = time.perf_counter()
+        self._positions = None  # asked again: a background compile may have written the library since
         m = ExponentialMarcher(self, x0, A, dt, min(step, t_end), lin)
         t, X, F, complete, message, t_int = m.run(t_end, limits)
         Y, U, W = m.outputs(t, X, F, exact_outputs)
