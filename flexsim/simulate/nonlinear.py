@@ -26,7 +26,7 @@ from ..model.build import Model
 from ..model.functions import dynamic_rows, explicit_rates
 from ..model.kinematics import c_bi
 from ..model.validity import StateScreen
-from .functions import SimulationFunctions
+from .functions import SimulationFunctions, fingerprint
 from .history import History, Limits, clip_to_load_factor, deflection_bounds, first_bad
 from .inputs import InputSet
 from .linear_run import strip_wind_along_trim
@@ -114,6 +114,7 @@ class NonlinearSimulator:
         self._gusts_only = all(isinstance(d, OneMinusCosine) for d in self.disturbances)
         self._integrators: dict = {}
         self._parametric_rhs: ParametricRhs | None = None
+        self._positions = None  # the strip positions' evaluator of the run (strip_winds)
 
     @property
     def symbolic_ode(self) -> "SymbolicOde":
@@ -167,7 +168,9 @@ class NonlinearSimulator:
         if not (self.disturbances and n_s):
             return np.zeros((X.shape[0], 3 * n_s))
         if X.shape[0] == 1:  # the march's right-hand side: one state, through the cached evaluator
-            P = self.functions.wind_positions()(X[0])[0]  # (3, n_s)
+            if self._positions is None:  # compiled as the march is; fetched once per run (run_etd)
+                self._positions = self.functions.wind_positions(self.compiled)
+            P = self._positions(X[0])[0]  # (3, n_s)
             if self._gusts_only:  # 1-cos gusts: nothing to evaluate until a strip is inside one
                 north = P[0]
                 lo, hi = north.min(), north.max()
@@ -199,6 +202,7 @@ class NonlinearSimulator:
         lin: the linear model of the trim at x0, for the outputs' linear part (without it, or with
         ``exact_outputs``, the nonlinear output function is evaluated at every sample)."""
         t_start = time.perf_counter()
+        self._positions = None  # asked again: a background compile may have written the library since
         m = ExponentialMarcher(self, x0, A, dt, min(step, t_end), lin)
         t, X, F, complete, message, t_int = m.run(t_end, limits)
         Y, U, W = m.outputs(t, X, F, exact_outputs)
@@ -274,6 +278,7 @@ class ExponentialMarcher:
         self.c = sim.functions.etd_coefficients(A, dt, self.K)
         # exact beams: the mass matrix iteration about the trim's (ResidualRhs), not E(x) built every call
         self._rhs = ResidualRhs(sim, self.x0, A, lin, ResidualRhs.tolerance(self.h)) if sim.model.structure.nonlinear else sim.parametric_rhs()
+        self._end_winds: list[np.ndarray] = []  # the strip winds at the step ends of the last run
 
     def run(self, t_end: float, limits: Limits) -> tuple[np.ndarray, np.ndarray, "_Forcing", bool, str, float]:
         """(t, X, F, complete, message, integrate seconds) at the output samples, F the interpolant's forcing
@@ -289,6 +294,7 @@ class ExponentialMarcher:
         y = np.zeros(n)
         f0 = self._rhs(0.0, self.x0)
         F_n = f0
+        self._end_winds = [self._rhs.w]  # the strip winds at each step end (the outputs' exact evaluations there)
         # the march in F = A y + N (c.P1 A = c.E - I): a = y + P1 F_n, y_next = a + P2 F_a - (P2 E) F_n, three
         # products per step; N_n = F_n - A y_n and N_a - N_n = F_a - E F_n follow for all steps at once below
         Ystart = np.zeros((n_steps + 1, n))  # y at each step start (and the last end)
@@ -319,6 +325,7 @@ class ExponentialMarcher:
             except (np.linalg.LinAlgError, AnalysisError) as e:
                 done, complete, message = i + 1, False, f"run stopped at t = {tn + self.h:.6g} s: {e}"
                 break
+            self._end_winds.append(self._rhs.w)
         t_int = time.perf_counter() - t0
         Nn = Fn[:done] - Ystart[:done] @ self.A.T
         dN = Fa[:done] - Fn[:done] @ c.E.T
@@ -349,17 +356,22 @@ class ExponentialMarcher:
         """xdot at samples: A (x - x0) + F."""
         return (X - self.x0) @ self.A.T + F
 
-    def _exact(self, t: np.ndarray, X: np.ndarray, Xd: np.ndarray) -> np.ndarray:
+    def _exact(self, t: np.ndarray, X: np.ndarray, Xd: np.ndarray, samples: np.ndarray | None = None) -> np.ndarray:
         """The nonlinear output function at the samples (one buffer evaluation each: cheaper than a mapped
-        function for the few hundred step ends)."""
+        function for the few hundred step ends). ``samples``: the sample indices of the rows; at a step end
+        (sample i K) the state is x0 + y_i, the state the march's right-hand side was called at (the same sum),
+        so its strip winds are the march's (_end_winds), not evaluated again."""
         sim = self.sim
         # outputs compiled as the right-hand side is asked to be (not again where compiling it failed)
         mode = sim.compiled if sim.compiled == "auto" or self._rhs.compiled else False
         f = sim.functions.outputs(mode).buffer
         Y = np.empty((t.size, f.shapes[0][0]))
         U = sim.controls_at(t)
+        ends = self._end_winds
         for k in range(t.size):
-            Y[k] = f(X[k], Xd[k], U[k], sim.strip_winds(X[k:k + 1])[0], sim.p)[0][:, 0]
+            i, at_end = divmod(int(samples[k]), self.K) if samples is not None else (0, 1)
+            w = ends[i] if at_end == 0 and i < len(ends) else sim.strip_winds(X[k:k + 1])[0]
+            Y[k] = f(X[k], Xd[k], U[k], w, sim.p)[0][:, 0]
         return Y
 
     def _nodes(self, n: int) -> list[np.ndarray]:
@@ -384,7 +396,7 @@ class ExponentialMarcher:
         model = sim.model
         U = np.asarray(sim.u_trim, float)[None, :] + sim.inputs.delta_array(model.controls, t).T
         if exact or self.lin is None or t.size < 3:
-            Y = self._exact(t, X, self.rates(X, F.at(np.arange(t.size))))
+            Y = self._exact(t, X, self.rates(X, F.at(np.arange(t.size))), np.arange(t.size))
         else:
             lin = self.lin
             pt = lin.point
@@ -401,7 +413,7 @@ class ExponentialMarcher:
                 rows, cols = np.flatnonzero(nz.any(axis=1)), np.flatnonzero(nz.any(axis=0))
                 Y[rows] += dw[np.ix_(rows, cols)] @ lin.D_w[:, cols].T
             for nodes in self._nodes(t.size):
-                r = self._exact(t[nodes], X[nodes], self.rates(X[nodes], F.at(nodes))) - Y[nodes]
+                r = self._exact(t[nodes], X[nodes], self.rates(X[nodes], F.at(nodes)), nodes) - Y[nodes]
                 span = slice(nodes[0], nodes[-1] + 1)
                 Y[span] += CubicSpline(t[nodes], r, axis=0)(t[span]) if nodes.size > 1 else r
         R = X[:, model.layout.groups["R"]]
@@ -463,11 +475,13 @@ class ParametricRhs:
         self.f, self.kind, self.compiled = ev.buffer, ev.kind, ev.compiled
         self.sim = sim
         self.u_const = sim.controls_at(0.0)[0] if not sim.inputs.inputs else None
+        self.w: np.ndarray | None = None
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
         sim = self.sim
         u = self.u_const if self.u_const is not None else sim.controls_at(t)[0]
-        expl, Edd, rhs = self.f(x, u, sim.strip_winds(x[None, :])[0], sim.p)
+        self.w = sim.strip_winds(x[None, :])[0]  # the last call's strip winds (the march's outputs reuse them)
+        expl, Edd, rhs = self.f(x, u, self.w, sim.p)
         out = expl[:, 0].copy()
         if self.dyn.size:
             _, _, sol, info = dgesv(Edd, rhs[:, 0], overwrite_a=True, overwrite_b=True)
@@ -523,14 +537,24 @@ class ResidualRhs:
         self.other = np.setdiff1d(self.free, self.dyn)
         u0 = self.u_const if self.u_const is not None else sim.controls_at(0.0)[0]
         w0 = sim.strip_winds(x0[None, :])[0]
-        self._factorize(x0, u0, w0, self._mass_matrix_of(lin, x0, u0, w0))
         self.A, self.last = A, np.zeros(lay.n)
         self._now = self._before = None  # (t, remainder) of the last call, and of the last at an earlier time
         self._lin_at = None  # (x, A x + B [u; w]) of the call in progress
-        self.B = self._input_matrix(lin, mask, len(u0), w0.size) if A is not None else None
-        self._rows = np.concatenate([self.dyn, self.other]) if self.block else self.free
-        self._AB = None if A is None else self._split(A, self.B)
+
+        def setup():  # what depends on the trim, its linear model and the march's A alone
+            self._factorize(x0, u0, w0, self._mass_matrix_of(lin, x0, u0, w0))
+            self.B = self._input_matrix(lin, mask, len(u0), w0.size) if A is not None else None
+            self._rows = np.concatenate([self.dyn, self.other]) if self.block else self.free
+            self._AB = None if A is None else self._split(A, self.B)
+            return self.lu, self.Edo, self.block, self.B, self._rows, self._AB
+
+        # made once per trim, linear model and A for a gust family (its arrays are only read: _factorize, where
+        # the iteration slows down, replaces them on this instance)
+        key = (None if A is None else fingerprint(A), lin, x0.tobytes(), u0.tobytes(), w0.tobytes(),
+               np.asarray(sim.p, float).tobytes(), self.free.tobytes())
+        self.lu, self.Edo, self.block, self.B, self._rows, self._AB = sim.functions.kept("residual rhs", key, setup)
         self.iterations = 0  # residual evaluations (the notes and the benchmark)
+        self.w: np.ndarray | None = None  # the last call's strip winds
 
     def _split(self, A, B):
         """(A_d, A_o, B_d, B_o): the linear model's rows for _linear, dense in the dynamic rows and sparse in
@@ -592,7 +616,7 @@ class ResidualRhs:
             self.Edo = Edo if np.any(Edo) else None
             self.block = True
         else:
-            self.lu, self.block = sla.lu_factor(E[np.ix_(f, f)]), False
+            self.lu, self.Edo, self.block = sla.lu_factor(E[np.ix_(f, f)]), None, False
 
     def _correction(self, r: np.ndarray) -> np.ndarray:
         """E_0^-1 r over the free states (in their order). LAPACK's getrs on the LU straight (what
@@ -612,10 +636,14 @@ class ResidualRhs:
         whatever their start, but through E_do (the attitude rates, where the wind blows) their start is felt
         in the dynamic rows' first correction."""
         Ad, Ao, Bd, Bo = self._AB
-        out = np.concatenate([Ad @ x, Ao @ x])
+        nd = Ad.shape[0]
+        out = np.empty(nd + Ao.shape[0])
+        np.matmul(Ad, x, out=out[:nd])
+        out[nd:] = 0.0
+        _csr_times(Ao, x, out[nd:])
         if Bd is not None:
-            out[: Ad.shape[0]] += Bd @ ins
-            out[Ad.shape[0]:] += Bo @ ins
+            out[:nd] += Bd @ ins
+            out[nd:] += _csr_times(Bo, ins, np.zeros(Bo.shape[0]))
         return out
 
     def _guess(self, t, x, ins):
@@ -649,7 +677,7 @@ class ResidualRhs:
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
         sim = self.sim
         u = self.u_const if self.u_const is not None else sim.controls_at(t)[0]
-        w = sim.strip_winds(x[None, :])[0]
+        w = self.w = sim.strip_winds(x[None, :])[0]  # the last call's strip winds (the march's outputs reuse them)
         ins = np.concatenate([u, w])
         guess = self._guess(t, x, ins)
         for attempt in range(2):
@@ -658,7 +686,10 @@ class ResidualRhs:
             for k in range(self.MAX_ITER):
                 self.iterations += 1
                 d = self._correction(self.r(xd, x, u, w, sim.p)[0].ravel())
-                xd[self.free] -= d
+                if self._all_free:
+                    xd -= d
+                else:
+                    xd[self.free] -= d
                 step = np.abs(d).max()
                 if not np.isfinite(step):
                     break
@@ -675,6 +706,22 @@ class ResidualRhs:
             if attempt == 0:  # diverging or too slow: E(x) itself, once
                 self._factorize(x, u, w)
         raise NotConverged(f"the mass-matrix iteration did not converge at t = {t:.6g} s")
+
+
+try:  # scipy's compiled CSR product, the one csr_matrix @ v calls (scipy/sparse/_compressed.py, _matmul_vector)
+    from scipy.sparse._sparsetools import csr_matvec as _csr_matvec
+except ImportError:  # a scipy whose private parts differ: the public product
+    _csr_matvec = None
+
+
+def _csr_times(M, v: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """y + M v for a float64 CSR matrix M, into y (zeros: M @ v bit for bit, as scipy's product adds into zeros),
+    without the sparse product's per-call dispatch (~10 us, twice per right-hand-side call of a march)."""
+    if _csr_matvec is None:
+        y += M @ v
+    else:
+        _csr_matvec(M.shape[0], M.shape[1], M.indptr, M.indices, M.data, v, y)
+    return y
 
 
 def _solve_lu(lu: np.ndarray, piv: np.ndarray, b: np.ndarray) -> np.ndarray:
