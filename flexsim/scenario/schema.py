@@ -391,8 +391,8 @@ class MarchKeys(_Strict):
                                 "component's length, at a non-finite state or (nonlinear) at an exact beam's element "
                                 "rotation beyond 0.75 rad")
     compiled: bool | Literal["auto"] = Field(
-        default="auto", description="etd2: the model's right-hand side and outputs as machine code, compiled with "
-        "the system C compiler once per model and cached in `$FLEXSIM_CACHE` or `~/.cache/flexsim` (15-20 s and "
+        default="auto", description="etd2: the model's right-hand side, outputs and strip positions as machine "
+        "code, compiled with the system C compiler once per model and cached in `$FLEXSIM_CACHE` or `~/.cache/flexsim` (15-20 s and "
         "0.8 GB of compiler memory for the business jet); `\"auto\"`: the cached library if there is one, else "
         "compiled in a background process while the run goes on in CasADi's virtual machine (later runs use it; "
         "the process says so on stderr when the compile starts and, at its exit, if it still runs: it outlives the "
