@@ -119,39 +119,35 @@ import sys
 import numpy as np
 from flexsim.numerics import bracketed_root, optimal_assignment
 from flexsim.errors import NotConverged
+
+
+def cases(root, not_converged, message):
+    # by root (bracketed_root or brentq): roots as the analyses refine them (their tolerances) and a tight one,
+    # then a no-convergence (message(e)) and a NaN (ValueError)
+    out = []
+    for c in (0.1, 0.7, 2.0, 5.0):
+        out.append(root(lambda x, c=c: np.cos(c * x) - x ** 3 + 0.1 * np.exp(-x), 0.0, 2.0, xtol=1e-9, rtol=1e-12))
+        out.append(root(lambda x, c=c: np.tanh(c * (x - 0.3)) + 1e-3 * x, -1.0, 1.0, xtol=2e-12 * c))
+    try:
+        root(lambda x: np.cos(x) - x, 0.0, 1.0, xtol=1e-15, rtol=1e-15, maxiter=3)
+    except not_converged as e:
+        out.append(message(e))
+    try:
+        root(lambda x: np.nan if 0.2 < x < 0.8 else x - 0.5, 0.0, 1.0)
+    except ValueError as e:
+        out.append(str(e))
+    return out
+
+
 rng = np.random.default_rng(7)
-found = []
-for c in (0.1, 0.7, 2.0, 5.0):  # roots as the analyses refine them (their tolerances), and a tight one
-    found.append(bracketed_root(lambda x, c=c: np.cos(c * x) - x ** 3 + 0.1 * np.exp(-x), 0.0, 2.0, xtol=1e-9,
-                                rtol=1e-12))
-    found.append(bracketed_root(lambda x, c=c: np.tanh(c * (x - 0.3)) + 1e-3 * x, -1.0, 1.0, xtol=2e-12 * c))
-try:
-    bracketed_root(lambda x: np.cos(x) - x, 0.0, 1.0, xtol=1e-15, rtol=1e-15, maxiter=3)
-except NotConverged as e:
-    found.append(str(e))
-try:
-    bracketed_root(lambda x: np.nan if 0.2 < x < 0.8 else x - 0.5, 0.0, 1.0)
-except ValueError as e:
-    found.append(str(e))
+found = cases(bracketed_root, NotConverged, str)
 costs = [rng.random((n, n)) for n in (3, 12, 40)] + [rng.random((5, 8)), np.ones((4, 4)), np.eye(6)]
 assignments = [tuple(a.tolist() for a in optimal_assignment(c)) for c in costs]
 alone = "scipy.optimize" not in sys.modules  # Brent's method and the assignment without the package
 from scipy.optimize import brentq, linear_sum_assignment
 import flexsim.numerics as numerics
 assert numerics._optimize_part("_lsap").linear_sum_assignment is linear_sum_assignment  # one module, the package's
-expected = []
-for c in (0.1, 0.7, 2.0, 5.0):
-    expected.append(brentq(lambda x, c=c: np.cos(c * x) - x ** 3 + 0.1 * np.exp(-x), 0.0, 2.0, xtol=1e-9,
-                           rtol=1e-12))
-    expected.append(brentq(lambda x, c=c: np.tanh(c * (x - 0.3)) + 1e-3 * x, -1.0, 1.0, xtol=2e-12 * c))
-try:
-    brentq(lambda x: np.cos(x) - x, 0.0, 1.0, xtol=1e-15, rtol=1e-15, maxiter=3)
-except RuntimeError as e:
-    expected.append(f"Brent's method: {e}")
-try:
-    brentq(lambda x: np.nan if 0.2 < x < 0.8 else x - 0.5, 0.0, 1.0)
-except ValueError as e:
-    expected.append(str(e))
+expected = cases(brentq, RuntimeError, lambda e: f"Brent's method: {e}")
 same = found == expected and all(type(a) is type(b) for a, b in zip(found, expected))
 same_assignments = assignments == [tuple(a.tolist() for a in linear_sum_assignment(c)) for c in costs]
 print(alone, same, same_assignments, len(found))

@@ -80,8 +80,7 @@ def _mode(compile) -> bool | str:
 class SimulationFunctions:
     def __init__(self, model: Model):
         self.model = model
-        self._rhs: dict = {}
-        self._outputs: dict = {}
+        self._evaluators: dict = {}
         self._etd: dict = {}
         self._kept: dict = {}
 
@@ -89,45 +88,39 @@ class SimulationFunctions:
         """(evaluator of (x, u, w, p) -> (explicit rows, E_dd, rhs_d), dynamic rows)."""
         mode = _mode(compile)
         key = (None if free is None else tuple(int(i) for i in np.sort(free)), mode)
-        if key not in self._rhs:
+        if key not in self._evaluators:
             f, dyn = self.model.functions.parametric_rhs(free)
-            self._rhs[key] = (_Evaluator(f, mode), dyn)
-        ev, dyn = self._rhs[key]
+            self._evaluators[key] = (_Evaluator(f, mode), dyn)
+        ev, dyn = self._evaluators[key]
         ev.refresh()
         return ev, dyn
 
     def residual(self, compile=False) -> _Evaluator:
         """(xdot, x, u, w, p) -> r, the model's residual (the mass-matrix iteration of exact-beam marches),
         compiled as ``compile`` says."""
-        mode = _mode(compile)
-        key = ("residual", mode)
-        if key not in self._rhs:
-            self._rhs[key] = _Evaluator(self.model.functions.residual(), mode)
-        ev = self._rhs[key]
-        ev.refresh()
-        return ev
+        return self._evaluator("residual", self.model.functions.residual, compile)
 
     def outputs(self, compile=False) -> _Evaluator:
         """(x, xdot, u, w, p) -> outputs, compiled where the right-hand side is (``mapped(n)`` over samples)."""
-        mode = _mode(compile)
-        if mode not in self._outputs:
-            self._outputs[mode] = _Evaluator(self.model.functions.parametric_outputs(), mode)
-        ev = self._outputs[mode]
-        ev.refresh()
-        return ev
+        return self._evaluator("outputs", self.model.functions.parametric_outputs, compile)
 
     def wind_positions(self, compile=False) -> BufferFunction:
         """x -> the strips' inertial positions (3, n_strips), as a view valid until the next call; compiled as
         ``compile`` says (the march's right-hand side asks for them at every call: 30k instructions for the
         45-element flying wing's 88 strips, 0.044 ms in the virtual machine, about 0.01 ms compiled; the same
         numbers to rounding: CasADi's generated C evaluates the same operations, bit for bit on this machine)."""
+        return self._evaluator("wind positions", self.model.functions.wind_positions, compile).buffer
+
+    def _evaluator(self, name: str, make, compile) -> "_Evaluator":
+        """The evaluator of the model's function ``make()`` (one per name and compile mode, kept), refreshed (a
+        library compiled in the background since is taken up)."""
         mode = _mode(compile)
-        key = ("wind positions", mode)
-        if key not in self._rhs:
-            self._rhs[key] = _Evaluator(self.model.functions.wind_positions(), mode)
-        ev = self._rhs[key]
+        key = (name, mode)
+        if key not in self._evaluators:
+            self._evaluators[key] = _Evaluator(make(), mode)
+        ev = self._evaluators[key]
         ev.refresh()
-        return ev.buffer
+        return ev
 
     def etd_coefficients(self, A: np.ndarray, dt: float, K: int):
         """The ETD2 coefficients of A at the sample interval dt and K samples per step (one A at a time: the
